@@ -1,0 +1,1 @@
+//! Placeholder; the procedural demo motion is written by a helper.
