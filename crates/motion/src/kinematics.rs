@@ -105,7 +105,8 @@ mod tests {
         let motion =
             Motion::new(skeleton, 1.0 / 30.0, rotations, vec![DVec3::new(1.0, 0.0, 0.0)]).unwrap();
         let pose = pose(&motion, 0);
-        let expect = [DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, -1.0, 0.0)];
+        let expect =
+            [DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.0, -1.0, 0.0)];
         for (got, want) in pose.positions.iter().zip(expect) {
             assert!((*got - want).length() < 1e-12, "{got} vs {want}");
         }

@@ -9,6 +9,7 @@
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
 pub mod demo;
+pub mod ik;
 pub mod kinematics;
 pub mod motion;
 pub mod resample;
@@ -16,6 +17,9 @@ pub mod rotation;
 pub mod skeleton;
 
 pub use glam::{DMat3, DQuat, DVec3};
+pub use ik::{
+    EndOrientation, IkError, TwoBoneChain, TwoBoneSolution, apply_two_bone_ik, solve_two_bone,
+};
 pub use kinematics::{Pose, world_positions, world_positions_all};
 pub use motion::{Motion, MotionError};
 pub use rotation::{Axis, EulerOrder, euler_to_quat, quat_to_euler};

@@ -100,7 +100,7 @@ impl Motion {
                     what: "rotation",
                 });
             }
-            *q = *q / length;
+            *q /= length;
         }
         for frame in 1..num_frames {
             for joint in 0..num_joints {
@@ -345,13 +345,8 @@ mod tests {
     #[test]
     fn validates_shapes_and_values() {
         let skeleton = two_joint_skeleton();
-        let ok = Motion::new(
-            skeleton.clone(),
-            0.5,
-            vec![DQuat::IDENTITY; 4],
-            vec![DVec3::ZERO; 2],
-        )
-        .unwrap();
+        let ok = Motion::new(skeleton.clone(), 0.5, vec![DQuat::IDENTITY; 4], vec![DVec3::ZERO; 2])
+            .unwrap();
         assert_eq!(ok.num_frames(), 2);
         assert_eq!(ok.translation(1, 1), DVec3::new(0.0, 1.0, 0.0));
         assert!(matches!(
@@ -374,13 +369,8 @@ mod tests {
     fn keeps_quaternions_on_one_hemisphere() {
         let skeleton = two_joint_skeleton();
         let q = DQuat::from_rotation_y(0.3);
-        let motion = Motion::new(
-            skeleton,
-            0.1,
-            vec![q, q, -q, -q],
-            vec![DVec3::ZERO, DVec3::ZERO],
-        )
-        .unwrap();
+        let motion =
+            Motion::new(skeleton, 0.1, vec![q, q, -q, -q], vec![DVec3::ZERO, DVec3::ZERO]).unwrap();
         assert!(motion.rotation(1, 0).dot(motion.rotation(0, 0)) > 0.0);
         assert!(motion.rotation(1, 1).dot(motion.rotation(0, 1)) > 0.0);
     }

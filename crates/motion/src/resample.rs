@@ -40,12 +40,16 @@ pub fn frames_at(num_frames: usize, frame_time_secs: f64, new_frame_time_secs: f
 /// becomes `duration / num_frames`, so the motion keeps its speed.
 pub fn resample_to_frames(motion: &Motion, num_frames: usize) -> Result<Motion, MotionError> {
     let duration = motion.duration_secs();
-    let frame_time = if num_frames == 0 { motion.frame_time_secs() } else { duration / num_frames as f64 };
+    let frame_time =
+        if num_frames == 0 { motion.frame_time_secs() } else { duration / num_frames as f64 };
     resample_with(motion, num_frames, frame_time)
 }
 
 /// The motion resampled to the frame time `frame_time_secs`, keeping its duration and speed.
-pub fn resample_to_frame_time(motion: &Motion, frame_time_secs: f64) -> Result<Motion, MotionError> {
+pub fn resample_to_frame_time(
+    motion: &Motion,
+    frame_time_secs: f64,
+) -> Result<Motion, MotionError> {
     if !(frame_time_secs.is_finite() && frame_time_secs > 0.0) {
         return Err(MotionError::BadFrameTime(frame_time_secs));
     }
@@ -113,7 +117,9 @@ mod tests {
         let up = resample_to_frame_time(&motion, 0.05).unwrap();
         assert_eq!(up.num_frames(), 20);
         assert!((up.root_position(1).x - 0.05).abs() < 1e-12);
-        assert!(crate::rotation::angle_between(up.rotation(3, 0), DQuat::from_rotation_y(0.15)) < 1e-12);
+        assert!(
+            crate::rotation::angle_between(up.rotation(3, 0), DQuat::from_rotation_y(0.15)) < 1e-12
+        );
         assert!(resample_to_frame_time(&motion, 0.0).is_err());
     }
 }

@@ -196,8 +196,7 @@ mod tests {
         let angles = [0.3, -1.1, 2.4];
         for order in EulerOrder::ALL {
             let [a, b, c] = order.axes();
-            let expected =
-                by_hand(a, angles[0]) * by_hand(b, angles[1]) * by_hand(c, angles[2]);
+            let expected = by_hand(a, angles[0]) * by_hand(b, angles[1]) * by_hand(c, angles[2]);
             let got = DMat3::from_quat(euler_to_quat(order, angles));
             assert!(max_abs_diff(expected, got) < 1e-12, "{order:?}");
         }

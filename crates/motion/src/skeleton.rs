@@ -114,8 +114,8 @@ impl Skeleton {
                 });
             }
             names.insert(joint.name.as_str(), index);
-            let finite = joint.offset.is_finite()
-                && joint.end_site.is_none_or(|offset| offset.is_finite());
+            let finite =
+                joint.offset.is_finite() && joint.end_site.is_none_or(|offset| offset.is_finite());
             if !finite {
                 return Err(SkeletonError::NonFiniteOffset { index, name: joint.name.clone() });
             }
@@ -224,9 +224,12 @@ mod tests {
 
     #[test]
     fn accepts_parents_before_children() {
-        let skeleton =
-            Skeleton::new(vec![joint("hips", None), joint("spine", Some(0)), joint("head", Some(1))])
-                .unwrap();
+        let skeleton = Skeleton::new(vec![
+            joint("hips", None),
+            joint("spine", Some(0)),
+            joint("head", Some(1)),
+        ])
+        .unwrap();
         assert_eq!(skeleton.children(0), &[1]);
         assert_eq!(skeleton.depth(2), 2);
         assert_eq!(skeleton.rest_positions()[2], DVec3::new(0.0, 2.0, 0.0));
