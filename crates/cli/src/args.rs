@@ -1,0 +1,127 @@
+//! Command-line arguments: what the user typed, before it is mapped onto the library's configs.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// mosum: change the duration of a BVH motion-capture clip without changing its speed.
+#[derive(Debug, Parser)]
+#[command(name = "mosum", version, about, long_about = None, propagate_version = true)]
+pub(crate) struct Cli {
+    /// Print only errors.
+    #[arg(short, long, global = true)]
+    pub(crate) quiet: bool,
+    /// The command to run.
+    #[command(subcommand)]
+    pub(crate) command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub(crate) enum Command {
+    /// Describe a clip: skeleton, frames, frame rate, channels, feet and contacts.
+    Info(InfoArgs),
+    /// Write the built-in procedural demo motion (and its ground-truth labels).
+    Demo(DemoArgs),
+    /// Retime a clip to an exact length.
+    Fit(FitArgs),
+}
+
+/// Where the motion comes from: a BVH file or the built-in demo.
+#[derive(Debug, Args)]
+#[group(required = true, multiple = false)]
+pub(crate) struct InputArgs {
+    /// The input BVH file.
+    #[arg(value_name = "INPUT")]
+    pub(crate) input: Option<PathBuf>,
+    /// Use the built-in procedural demo motion instead of a file.
+    #[arg(long)]
+    pub(crate) demo: bool,
+}
+
+/// Options for reading BVH files.
+#[derive(Debug, Args)]
+pub(crate) struct ReadArgs {
+    /// Treat a `Frames:` count that differs from the data, or a truncated last line, as an error.
+    #[arg(long)]
+    pub(crate) strict: bool,
+}
+
+/// Arguments of `mosum info`.
+#[derive(Debug, Args)]
+pub(crate) struct InfoArgs {
+    #[command(flatten)]
+    pub(crate) input: InputArgs,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+/// Where outputs go.
+#[derive(Debug, Args)]
+pub(crate) struct OutputArgs {
+    /// The output BVH file.
+    #[arg(short, long, value_name = "OUT")]
+    pub(crate) output: PathBuf,
+    /// Replace an existing output file.
+    #[arg(long)]
+    pub(crate) force: bool,
+}
+
+/// Arguments of `mosum demo`.
+#[derive(Debug, Args)]
+pub(crate) struct DemoArgs {
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+    /// Also write the ground-truth segment labels as JSON.
+    #[arg(long, value_name = "LABELS.json")]
+    pub(crate) labels: Option<PathBuf>,
+    /// Seed of the small variations between repeated moves.
+    #[arg(long)]
+    pub(crate) seed: Option<u64>,
+}
+
+/// How long the result must be (exactly one of these).
+#[derive(Debug, Args)]
+#[group(required = true, multiple = false)]
+pub(crate) struct LengthArgs {
+    /// Exact number of output frames, at the input's frame rate.
+    #[arg(long, value_name = "N")]
+    pub(crate) frames: Option<usize>,
+    /// Output duration in seconds, rounded to whole frames.
+    #[arg(long, value_name = "S")]
+    pub(crate) seconds: Option<f64>,
+    /// Output length as a multiple of the input's (0.5 halves it, 2 doubles it).
+    #[arg(long, value_name = "X")]
+    pub(crate) scale: Option<f64>,
+}
+
+/// The retiming methods the CLI offers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum MethodArg {
+    /// Remove or duplicate frames spread evenly (a baseline: changes the speed).
+    Resample,
+    /// Seam carving along time: remove or insert the lowest-energy frames (a baseline).
+    Seam,
+}
+
+/// Arguments of `mosum fit`.
+#[derive(Debug, Args)]
+pub(crate) struct FitArgs {
+    #[command(flatten)]
+    pub(crate) input: InputArgs,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    #[command(flatten)]
+    pub(crate) length: LengthArgs,
+    #[command(flatten)]
+    pub(crate) output: OutputArgs,
+    /// The retiming method.
+    #[arg(long, value_enum, default_value_t = MethodArg::Resample)]
+    pub(crate) method: MethodArg,
+    /// Write a JSON report of the run (config, timings, figures).
+    #[arg(long, value_name = "REPORT.json")]
+    pub(crate) report: Option<PathBuf>,
+}

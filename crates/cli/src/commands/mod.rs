@@ -1,0 +1,41 @@
+//! The subcommands, one module each, and what they share: messages to the user.
+
+mod demo;
+mod fit;
+mod info;
+
+use anyhow::Result;
+
+use crate::args::Command;
+
+/// How to talk to the user.
+#[derive(Debug)]
+pub(crate) struct Ui {
+    /// Print only errors.
+    pub(crate) quiet: bool,
+}
+
+impl Ui {
+    /// A warning on stderr, unless quiet.
+    pub(crate) fn warn(&self, message: &str) {
+        if !self.quiet {
+            eprintln!("warning: {message}");
+        }
+    }
+
+    /// A progress or result line on stderr, unless quiet (stdout is kept for data).
+    pub(crate) fn note(&self, message: &str) {
+        if !self.quiet {
+            eprintln!("{message}");
+        }
+    }
+}
+
+/// Runs one subcommand.
+pub(crate) fn run(command: Command, ui: &Ui) -> Result<()> {
+    match command {
+        Command::Info(args) => info::run(&args, ui),
+        Command::Demo(args) => demo::run(&args, ui),
+        Command::Fit(args) => fit::run(&args, ui),
+    }
+}

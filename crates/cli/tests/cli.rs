@@ -1,0 +1,183 @@
+//! End-to-end tests of the `mosum` binary, run in temporary folders.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn mosum(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mosum"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the mosum binary runs")
+}
+
+fn code(output: &Output) -> i32 {
+    output.status.code().unwrap_or(-1)
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+/// Reads a BVH file with our own parser.
+fn read(path: &Path) -> mosum_bvh::BvhFile {
+    let bytes = std::fs::read(path).unwrap();
+    mosum_bvh::parse(&bytes, &mosum_bvh::ReadOptions::default()).unwrap().file
+}
+
+fn files_in(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn demo_writes_a_motion_and_its_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mosum(&["demo", "-o", "demo.bvh", "--labels", "labels.json"], dir.path());
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let demo = read(&dir.path().join("demo.bvh"));
+    let seconds = demo.num_frames() as f64 * demo.frame_time_secs();
+    assert!((30.0..=40.0).contains(&seconds), "{seconds} s");
+    let labels: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("labels.json")).unwrap()).unwrap();
+    assert!(labels["segments"].as_array().is_some_and(|s| s.len() >= 5));
+}
+
+#[test]
+fn fit_gives_the_exact_length_and_keeps_the_frame_time() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh"], dir.path())), 0);
+    let source = read(&dir.path().join("demo.bvh"));
+    for (method, length, expected) in [
+        ("resample", ["--frames", "301"], 301),
+        ("seam", ["--frames", "301"], 301),
+        ("resample", ["--seconds", "45"], 1350),
+        ("seam", ["--scale", "2.5"], (source.num_frames() as f64 * 2.5).round() as usize),
+    ] {
+        let name = format!("{method}-{expected}.bvh");
+        let out = mosum(
+            &["fit", "demo.bvh", length[0], length[1], "--method", method, "-o", &name],
+            dir.path(),
+        );
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        let result = read(&dir.path().join(&name));
+        assert_eq!(result.num_frames(), expected, "{method}");
+        assert_eq!(result.frame_time_secs().to_bits(), source.frame_time_secs().to_bits());
+        assert_eq!(result.num_channels(), source.num_channels());
+    }
+}
+
+#[test]
+fn fit_on_the_demo_flag_works_like_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mosum(&["fit", "--demo", "--seconds", "20", "-o", "short.bvh"], dir.path());
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let result = read(&dir.path().join("short.bvh"));
+    assert_eq!(result.num_frames(), 600);
+}
+
+#[test]
+fn resample_copies_whole_source_frames_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh"], dir.path())), 0);
+    let source = read(&dir.path().join("demo.bvh"));
+    let out = mosum(&["fit", "demo.bvh", "--scale", "0.5", "-o", "half.bvh"], dir.path());
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let result = read(&dir.path().join("half.bvh"));
+    let (s, n) = (source.num_frames(), result.num_frames());
+    for i in 0..n {
+        let j = (i as f64 * (s - 1) as f64 / (n - 1) as f64).round() as usize;
+        assert_eq!(result.frame(i), source.frame(j), "output frame {i} is source frame {j}");
+    }
+}
+
+#[test]
+fn outputs_are_never_the_input_nor_silently_replaced() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh"], dir.path())), 0);
+    let before = std::fs::read(dir.path().join("demo.bvh")).unwrap();
+
+    let same = mosum(&["fit", "demo.bvh", "--scale", "0.5", "-o", "demo.bvh", "--force"], dir.path());
+    assert_eq!(code(&same), 1);
+    assert!(stderr(&same).contains("input"), "{}", stderr(&same));
+
+    let again = mosum(&["demo", "-o", "demo.bvh"], dir.path());
+    assert_eq!(code(&again), 1);
+    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
+    assert_eq!(std::fs::read(dir.path().join("demo.bvh")).unwrap(), before);
+
+    assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh", "--force"], dir.path())), 0);
+    assert_eq!(files_in(dir.path()).len(), 1, "no temporary files are left");
+}
+
+#[test]
+fn bad_usage_exits_with_2_and_bad_input_with_1() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(code(&mosum(&["fit", "--demo", "-o", "x.bvh"], dir.path())), 2, "no length");
+    assert_eq!(
+        code(&mosum(&["fit", "--demo", "--frames", "5", "--scale", "2", "-o", "x.bvh"], dir.path())),
+        2,
+        "two lengths"
+    );
+    assert_eq!(code(&mosum(&["fit", "--frames", "5", "-o", "x.bvh"], dir.path())), 2, "no input");
+    assert_eq!(code(&mosum(&["fit", "--demo", "--frames", "0", "-o", "x.bvh"], dir.path())), 1);
+
+    std::fs::write(dir.path().join("broken.bvh"), "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n").unwrap();
+    let out = mosum(&["info", "broken.bvh"], dir.path());
+    assert_eq!(code(&out), 1);
+    let message = stderr(&out);
+    assert!(message.contains("broken.bvh") && message.contains("line 4"), "{message}");
+    let out = mosum(&["fit", "broken.bvh", "--frames", "10", "-o", "x.bvh"], dir.path());
+    assert_eq!(code(&out), 1);
+    assert!(!dir.path().join("x.bvh").exists());
+    let missing = mosum(&["info", "missing.bvh"], dir.path());
+    assert_eq!(code(&missing), 1);
+    assert!(stderr(&missing).contains("missing.bvh"));
+}
+
+#[test]
+fn info_describes_every_shared_file_without_panicking() {
+    let Some(files) = mosum_testdata::bvh_files("info_describes_every_shared_file") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    for file in files {
+        let out = mosum(&["info", file.to_str().unwrap()], dir.path());
+        assert_eq!(code(&out), 0, "{}: {}", file.display(), stderr(&out));
+        assert!(stdout(&out).contains("frames"), "{}", file.display());
+    }
+    let strict = mosum_testdata::bvh_file("strict", "formats/Boxing_Toes.bvh");
+    if let Some(path) = strict {
+        let out = mosum(&["info", "--strict", path.to_str().unwrap()], dir.path());
+        assert_eq!(code(&out), 1, "a Frames: mismatch is an error with --strict");
+        assert!(stderr(&out).contains("line"), "{}", stderr(&out));
+    }
+}
+
+#[test]
+fn fit_works_on_real_clips_with_every_method() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["dance/cmu_05_20_daz.bvh", "formats/Brekel_03_11_2016_15_47_42_body1.bvh", "formats/bvh_example.bvh"] {
+        let Some(path) = mosum_testdata::bvh_file("fit_works_on_real_clips", name) else { return };
+        let source = read(&path);
+        for method in ["resample", "seam"] {
+            for scale in ["0.5", "2"] {
+                let out_name = format!("{}-{method}-{scale}.bvh", name.replace('/', "_"));
+                let out = mosum(
+                    &["fit", path.to_str().unwrap(), "--scale", scale, "--method", method, "-o", &out_name],
+                    dir.path(),
+                );
+                assert_eq!(code(&out), 0, "{name} {method} {scale}: {}", stderr(&out));
+                let result = read(&dir.path().join(&out_name));
+                let expected = (source.num_frames() as f64 * scale.parse::<f64>().unwrap()).round() as usize;
+                assert_eq!(result.num_frames(), expected);
+                assert_eq!(result.joints().len(), source.joints().len());
+                assert_eq!(result.frame_time_secs().to_bits(), source.frame_time_secs().to_bits());
+            }
+        }
+    }
+}
