@@ -40,12 +40,7 @@ pub(crate) fn load_demo(config: &DemoConfig) -> Result<Loaded> {
     config.validate().context("invalid demo settings")?;
     let demo = demo(config);
     let file = BvhFile::from_motion(&demo.motion);
-    Ok(Loaded {
-        name: "demo".into(),
-        file,
-        motion: demo.motion,
-        labels: Some(demo.labels),
-    })
+    Ok(Loaded { name: "demo".into(), file, motion: demo.motion, labels: Some(demo.labels) })
 }
 
 /// Loads the input the user named.
@@ -58,10 +53,5 @@ pub(crate) fn load(input: &InputArgs, read: &ReadArgs, ui: &Ui) -> Result<Loaded
     let motion = file
         .to_motion()
         .with_context(|| format!("{}: cannot build a motion from it", path.display()))?;
-    Ok(Loaded {
-        name: path.display().to_string(),
-        file,
-        motion,
-        labels: None,
-    })
+    Ok(Loaded { name: path.display().to_string(), file, motion, labels: None })
 }

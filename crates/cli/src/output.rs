@@ -73,9 +73,9 @@ impl OutputPlan {
         file.write_all(bytes)
             .and_then(|()| file.as_file().sync_all())
             .with_context(|| format!("{}: write failed", self.path.display()))?;
-        file.persist(&self.path)
-            .map_err(|e| e.error)
-            .with_context(|| format!("{}: cannot move the result into place", self.path.display()))?;
+        file.persist(&self.path).map_err(|e| e.error).with_context(|| {
+            format!("{}: cannot move the result into place", self.path.display())
+        })?;
         Ok(())
     }
 }

@@ -103,7 +103,8 @@ fn outputs_are_never_the_input_nor_silently_replaced() {
     assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh"], dir.path())), 0);
     let before = std::fs::read(dir.path().join("demo.bvh")).unwrap();
 
-    let same = mosum(&["fit", "demo.bvh", "--scale", "0.5", "-o", "demo.bvh", "--force"], dir.path());
+    let same =
+        mosum(&["fit", "demo.bvh", "--scale", "0.5", "-o", "demo.bvh", "--force"], dir.path());
     assert_eq!(code(&same), 1);
     assert!(stderr(&same).contains("input"), "{}", stderr(&same));
 
@@ -121,14 +122,18 @@ fn bad_usage_exits_with_2_and_bad_input_with_1() {
     let dir = tempfile::tempdir().unwrap();
     assert_eq!(code(&mosum(&["fit", "--demo", "-o", "x.bvh"], dir.path())), 2, "no length");
     assert_eq!(
-        code(&mosum(&["fit", "--demo", "--frames", "5", "--scale", "2", "-o", "x.bvh"], dir.path())),
+        code(&mosum(
+            &["fit", "--demo", "--frames", "5", "--scale", "2", "-o", "x.bvh"],
+            dir.path()
+        )),
         2,
         "two lengths"
     );
     assert_eq!(code(&mosum(&["fit", "--frames", "5", "-o", "x.bvh"], dir.path())), 2, "no input");
     assert_eq!(code(&mosum(&["fit", "--demo", "--frames", "0", "-o", "x.bvh"], dir.path())), 1);
 
-    std::fs::write(dir.path().join("broken.bvh"), "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n").unwrap();
+    std::fs::write(dir.path().join("broken.bvh"), "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n")
+        .unwrap();
     let out = mosum(&["info", "broken.bvh"], dir.path());
     assert_eq!(code(&out), 1);
     let message = stderr(&out);
@@ -161,19 +166,33 @@ fn info_describes_every_shared_file_without_panicking() {
 #[test]
 fn fit_works_on_real_clips_with_every_method() {
     let dir = tempfile::tempdir().unwrap();
-    for name in ["dance/cmu_05_20_daz.bvh", "formats/Brekel_03_11_2016_15_47_42_body1.bvh", "formats/bvh_example.bvh"] {
+    for name in [
+        "dance/cmu_05_20_daz.bvh",
+        "formats/Brekel_03_11_2016_15_47_42_body1.bvh",
+        "formats/bvh_example.bvh",
+    ] {
         let Some(path) = mosum_testdata::bvh_file("fit_works_on_real_clips", name) else { return };
         let source = read(&path);
         for method in ["resample", "seam"] {
             for scale in ["0.5", "2"] {
                 let out_name = format!("{}-{method}-{scale}.bvh", name.replace('/', "_"));
                 let out = mosum(
-                    &["fit", path.to_str().unwrap(), "--scale", scale, "--method", method, "-o", &out_name],
+                    &[
+                        "fit",
+                        path.to_str().unwrap(),
+                        "--scale",
+                        scale,
+                        "--method",
+                        method,
+                        "-o",
+                        &out_name,
+                    ],
                     dir.path(),
                 );
                 assert_eq!(code(&out), 0, "{name} {method} {scale}: {}", stderr(&out));
                 let result = read(&dir.path().join(&out_name));
-                let expected = (source.num_frames() as f64 * scale.parse::<f64>().unwrap()).round() as usize;
+                let expected =
+                    (source.num_frames() as f64 * scale.parse::<f64>().unwrap()).round() as usize;
                 assert_eq!(result.num_frames(), expected);
                 assert_eq!(result.joints().len(), source.joints().len());
                 assert_eq!(result.frame_time_secs().to_bits(), source.frame_time_secs().to_bits());

@@ -1,1 +1,25 @@
-//! mosum-synth
+//! The retiming methods of mosum. Each method works on a feature matrix (frames x channels, see
+//! `mosum-features`) and answers with the frames of the result; the pipeline around it encodes
+//! the input and decodes the result.
+//!
+//! - [`target`]: the requested output length ([`TargetLength`]) and its resolution to frames;
+//! - [`matrix`]: a borrowed view of a row-major frames x channels matrix, and row interpolation;
+//! - [`timemap`]: results that are a map from output frames to (fractional) source times;
+//! - [`patch`]: patch-based synthesis (GenMM), multi-scale match-and-blend;
+//! - [`resample`]: the frame removal / duplication baseline;
+//! - [`seam`]: the seam-carving baseline along time.
+#![warn(missing_docs)]
+#![deny(clippy::print_stdout, clippy::print_stderr)]
+
+pub mod matrix;
+pub mod patch;
+pub mod pipeline;
+pub mod resample;
+pub mod seam;
+pub mod target;
+pub mod timemap;
+
+pub use matrix::MatrixRef;
+pub use pipeline::{Method, RetimeConfig, RetimeError, Retimed, retime};
+pub use target::{TargetError, TargetLength};
+pub use timemap::TimeMap;

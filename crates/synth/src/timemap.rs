@@ -58,6 +58,18 @@ impl TimeMap {
     }
 }
 
+/// The motion that plays `motion` at the map's source times: whole-number times copy the source
+/// frame exactly; fractional times slerp rotations and interpolate translations between the
+/// neighbouring frames. Same skeleton and frame time as `motion`.
+pub fn apply_to_motion(
+    map: &TimeMap,
+    motion: &mosum_motion::Motion,
+) -> Result<mosum_motion::Motion, mosum_motion::MotionError> {
+    motion.from_fn(map.len(), |frame, rotations, translations| {
+        mosum_motion::resample::sample(motion, map.times()[frame], rotations, translations)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,16 +81,4 @@ mod tests {
         assert_eq!(map.apply(MatrixRef::new(&data, 1).unwrap()), vec![0.0, 1.5, 3.0, 0.0]);
         assert_eq!(map.backward_steps(), 1);
     }
-}
-
-/// The motion that plays `motion` at the map's source times: whole-number times copy the source
-/// frame exactly; fractional times slerp rotations and interpolate translations between the
-/// neighbouring frames. Same skeleton and frame time as `motion`.
-pub fn apply_to_motion(
-    map: &TimeMap,
-    motion: &mosum_motion::Motion,
-) -> Result<mosum_motion::Motion, mosum_motion::MotionError> {
-    motion.from_fn(map.len(), |frame, rotations, translations| {
-        mosum_motion::resample::sample(motion, map.times()[frame], rotations, translations)
-    })
 }

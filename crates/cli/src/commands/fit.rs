@@ -49,12 +49,12 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
         method: method(args.method),
         features: Default::default(),
     };
-    let retimed =
-        retime(&loaded.motion, &config).with_context(|| format!("{}: cannot retime", loaded.name))?;
-    let file = loaded
-        .file
-        .with_motion_copying(&retimed.motion, &retimed.copies)
-        .with_context(|| format!("{}: cannot write the result in the input's layout", loaded.name))?;
+    let retimed = retime(&loaded.motion, &config)
+        .with_context(|| format!("{}: cannot retime", loaded.name))?;
+    let file =
+        loaded.file.with_motion_copying(&retimed.motion, &retimed.copies).with_context(|| {
+            format!("{}: cannot write the result in the input's layout", loaded.name)
+        })?;
     let write_started = Instant::now();
     out.write(mosum_bvh::write(&file).as_bytes())?;
     let write_secs = write_started.elapsed().as_secs_f64();

@@ -92,11 +92,7 @@ pub(crate) fn run(args: &InfoArgs, ui: &Ui) -> Result<()> {
     println!("channels      {} (root: {})", file.num_channels(), root_channels.join(" "));
     println!("rotations     {}", orders_text.join(", "));
     println!("frames        {frames}");
-    println!(
-        "frame time    {} s ({:.3} fps)",
-        motion.frame_time_secs(),
-        motion.fps()
-    );
+    println!("frame time    {} s ({:.3} fps)", motion.frame_time_secs(), motion.fps());
     println!("duration      {:.3} s", motion.duration_secs());
     println!("up axis       {up}");
     println!("body height   {:.3} (file units)", body.body_height);
