@@ -105,6 +105,50 @@ pub(crate) enum MethodArg {
     Resample,
     /// Seam carving along time: remove or insert the lowest-energy frames (a baseline).
     Seam,
+    /// Multi-scale patch synthesis (GenMM-style match and blend), then clean-up.
+    Patch,
+}
+
+/// Nearest-patch search of `--method patch`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum SearchArg {
+    /// Exact at small levels, a band around the expected source position beyond.
+    Auto,
+    /// Every source patch at every level (quadratic in the length).
+    Exact,
+    /// Only a band of source positions at every level (linear in the length).
+    Band,
+}
+
+/// Settings of `--method patch` (defaults: GenMM's published parameters).
+#[derive(Debug, Args)]
+#[command(next_help_heading = "Patch synthesis (--method patch)")]
+pub(crate) struct PatchArgs {
+    /// Patch length in frames (at the synthesis rate of about 30 fps).
+    #[arg(long, value_name = "FRAMES", default_value_t = 11)]
+    pub(crate) patch_size: usize,
+    /// Completeness weight alpha: smaller pushes every source patch to be used.
+    #[arg(long, default_value_t = 0.01)]
+    pub(crate) alpha: f32,
+    /// Search-and-blend iterations per pyramid level.
+    #[arg(long, default_value_t = 3)]
+    pub(crate) iterations: usize,
+    /// Length ratio between pyramid levels.
+    #[arg(long, value_name = "RATIO", default_value_t = 0.75)]
+    pub(crate) pyramid_ratio: f64,
+    /// Nearest-patch search.
+    #[arg(long, value_enum, default_value_t = SearchArg::Auto)]
+    pub(crate) search: SearchArg,
+    /// Band radius in frames, for `--search band` and the large levels of `--search auto`.
+    #[arg(long, value_name = "FRAMES", default_value_t = 32)]
+    pub(crate) band_radius: usize,
+    /// Write K different variations from noisy initializations (OUT-1.bvh ... OUT-K.bvh;
+    /// with K = 1, OUT itself). Without it the result keeps the order of the content.
+    #[arg(long, value_name = "K")]
+    pub(crate) variations: Option<usize>,
+    /// Noise of the noisy initializations, in standard deviations of each channel.
+    #[arg(long, default_value_t = 0.5)]
+    pub(crate) noise: f32,
 }
 
 /// Arguments of `mosum fit`.
@@ -121,7 +165,12 @@ pub(crate) struct FitArgs {
     /// The retiming method.
     #[arg(long, value_enum, default_value_t = MethodArg::Resample)]
     pub(crate) method: MethodArg,
-    /// Write a JSON report of the run (config, timings, figures).
+    /// Write a JSON report of the run (config, seed, version, timings, figures).
     #[arg(long, value_name = "REPORT.json")]
     pub(crate) report: Option<PathBuf>,
+    /// Seed of the method's randomness (reported; the same command gives the same output).
+    #[arg(long, default_value_t = 0)]
+    pub(crate) seed: u64,
+    #[command(flatten)]
+    pub(crate) patch: PatchArgs,
 }

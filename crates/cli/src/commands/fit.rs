@@ -1,14 +1,18 @@
 //! `mosum fit`: retimes a clip to an exact length with the chosen method and writes it in the
 //! input's own layout (skeleton, channel lists, frame time).
 
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use mosum_synth::patch::{PatchConfig, PatchInit, SearchMode};
 use mosum_synth::seam::SeamConfig;
 use mosum_synth::{Method, RetimeConfig, TargetLength, retime};
 use serde_json::json;
 
-use crate::args::{FitArgs, LengthArgs, MethodArg};
+use crate::args::{FitArgs, LengthArgs, MethodArg, PatchArgs, SearchArg};
 use crate::commands::Ui;
 use crate::input::load;
 use crate::output::OutputPlan;
@@ -23,70 +27,173 @@ fn target(length: &LengthArgs) -> TargetLength {
     }
 }
 
-fn method(arg: MethodArg) -> Method {
-    match arg {
+/// Maps the patch flags onto the library's config, checked.
+fn patch_config(args: &PatchArgs) -> Result<PatchConfig> {
+    let search = match args.search {
+        SearchArg::Auto => match SearchMode::default() {
+            SearchMode::Auto { max_exact_pairs, .. } => {
+                SearchMode::Auto { max_exact_pairs, band_radius_frames: args.band_radius }
+            }
+            other => other,
+        },
+        SearchArg::Exact => SearchMode::Exact,
+        SearchArg::Band => SearchMode::Band { radius_frames: args.band_radius },
+    };
+    let init = match args.variations {
+        Some(_) => PatchInit::Noisy { noise_scale: args.noise },
+        None => PatchInit::OrderKeeping,
+    };
+    let config = PatchConfig {
+        patch_size: args.patch_size,
+        alpha: args.alpha,
+        iterations_per_level: args.iterations,
+        pyramid_ratio: args.pyramid_ratio,
+        init,
+        search,
+        ..PatchConfig::default()
+    };
+    config.validate().context("invalid patch settings")?;
+    Ok(config)
+}
+
+fn method(args: &FitArgs) -> Result<Method> {
+    if args.method != MethodArg::Patch && args.patch.variations.is_some() {
+        bail!("--variations needs --method patch");
+    }
+    Ok(match args.method {
         MethodArg::Resample => Method::Resample,
         MethodArg::Seam => Method::Seam(SeamConfig::default()),
+        MethodArg::Patch => Method::Patch(patch_config(&args.patch)?),
+    })
+}
+
+/// The output files and their seeds: OUT itself, or OUT-1 ... OUT-K for K variations.
+fn outputs(out: &Path, variations: Option<usize>, seed: u64) -> Result<Vec<(PathBuf, u64)>> {
+    match variations {
+        None | Some(1) => Ok(vec![(out.to_path_buf(), seed)]),
+        Some(0) => bail!("--variations must be at least 1"),
+        Some(count) => {
+            let stem =
+                out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let extension = out.extension().map(|e| e.to_string_lossy().into_owned());
+            Ok((1..=count)
+                .map(|i| {
+                    let name = match &extension {
+                        Some(ext) => format!("{stem}-{i}.{ext}"),
+                        None => format!("{stem}-{i}"),
+                    };
+                    (out.with_file_name(name), seed.wrapping_add(i as u64 - 1))
+                })
+                .collect())
+        }
     }
+}
+
+/// A progress bar on a terminal; hidden when stderr is piped or the user asked for quiet.
+fn progress_bar(ui: &Ui, label: &str) -> ProgressBar {
+    if ui.quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(1000);
+    let style = ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% {msg}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ");
+    bar.set_style(style);
+    bar.set_prefix(label.to_string());
+    bar
 }
 
 pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
     let started = Instant::now();
-    let inputs: Vec<&std::path::Path> = args.input.input.iter().map(|p| p.as_path()).collect();
-    let out = OutputPlan::check(&args.output.output, &inputs, args.output.force)?;
+    let method = method(args)?;
+    let inputs: Vec<&Path> = args.input.input.iter().map(|p| p.as_path()).collect();
+    let targets = outputs(&args.output.output, args.patch.variations, args.seed)?;
+    let mut plans = Vec::with_capacity(targets.len());
+    for (path, seed) in &targets {
+        plans.push((OutputPlan::check(path, &inputs, args.output.force)?, *seed));
+    }
     let report_out = match &args.report {
         Some(path) => {
             let mut taken = inputs.clone();
-            taken.push(&args.output.output);
+            taken.extend(targets.iter().map(|(p, _)| p.as_path()));
             Some(OutputPlan::check(path, &taken, args.output.force)?)
         }
         None => None,
     };
     let loaded = load(&args.input, &args.read, ui)?;
     let read_secs = started.elapsed().as_secs_f64();
-    let config = RetimeConfig {
-        target: target(&args.length),
-        method: method(args.method),
-        features: Default::default(),
-    };
-    let retimed = retime(&loaded.motion, &config)
+    let mut runs = Vec::with_capacity(plans.len());
+    for (plan, seed) in &plans {
+        let run_started = Instant::now();
+        let config = RetimeConfig {
+            target: target(&args.length),
+            method: method.clone(),
+            features: Default::default(),
+            seed: *seed,
+        };
+        let bar = progress_bar(ui, method.name());
+        let retimed = retime(&loaded.motion, &config, &mut |p| {
+            bar.set_message(p.stage);
+            bar.set_position((p.fraction * 1000.0) as u64);
+        })
         .with_context(|| format!("{}: cannot retime", loaded.name))?;
-    let file =
-        loaded.file.with_motion_copying(&retimed.motion, &retimed.copies).with_context(|| {
-            format!("{}: cannot write the result in the input's layout", loaded.name)
-        })?;
-    let write_started = Instant::now();
-    out.write(mosum_bvh::write(&file).as_bytes())?;
-    let write_secs = write_started.elapsed().as_secs_f64();
-    ui.note(&format!(
-        "wrote {} ({} -> {} frames, {:.2} s -> {:.2} s, method {})",
-        out.path().display(),
-        loaded.motion.num_frames(),
-        retimed.motion.num_frames(),
-        loaded.motion.duration_secs(),
-        retimed.motion.duration_secs(),
-        config.method.name()
-    ));
-    if let Some(plan) = report_out {
-        let report = json!({
-            "mosum_version": env!("CARGO_PKG_VERSION"),
-            "input": loaded.name,
-            "output": out.path().display().to_string(),
+        bar.finish_and_clear();
+        let layout_started = Instant::now();
+        let file = loaded.file.with_motion_copying(&retimed.motion, &retimed.copies).with_context(
+            || format!("{}: cannot write the result in the input's layout", loaded.name),
+        )?;
+        let layout_secs = layout_started.elapsed().as_secs_f64();
+        let write_started = Instant::now();
+        plan.write(mosum_bvh::write(&file).as_bytes())?;
+        let write_secs = write_started.elapsed().as_secs_f64();
+        ui.note(&format!(
+            "wrote {} ({} -> {} frames, {:.2} s -> {:.2} s, method {}, seed {})",
+            plan.path().display(),
+            loaded.motion.num_frames(),
+            retimed.motion.num_frames(),
+            loaded.motion.duration_secs(),
+            retimed.motion.duration_secs(),
+            method.name(),
+            seed
+        ));
+        runs.push(json!({
+            "output": plan.path().display().to_string(),
             "config": config,
-            "seed": null,
+            "seed": seed,
             "input_frames": loaded.motion.num_frames(),
             "output_frames": retimed.motion.num_frames(),
             "frame_time_secs": loaded.motion.frame_time_secs(),
+            "synthesis_fps": retimed.synthesis_fps,
+            "patch": retimed.patch_stats,
             "timings_secs": {
-                "read": read_secs,
                 "stages": retimed.timings,
+                "to_layout": layout_secs,
                 "write": write_secs,
-                "total": started.elapsed().as_secs_f64(),
+                "run": run_started.elapsed().as_secs_f64(),
             },
             "source_times": retimed.time_map.times(),
+        }));
+    }
+    if let Some(plan) = report_out {
+        let report = json!({
+            "mosum_version": env!("CARGO_PKG_VERSION"),
+            "command": std::env::args().collect::<Vec<_>>(),
+            "input": loaded.name,
+            "read_secs": read_secs,
+            "total_secs": started.elapsed().as_secs_f64(),
+            "peak_rss_mib": peak_rss_mib(),
+            "runs": runs,
         });
         plan.write(&serde_json::to_vec_pretty(&report)?)?;
         ui.note(&format!("wrote {}", plan.path().display()));
     }
     Ok(())
+}
+
+/// Peak resident memory of this process so far, in MiB (Linux `VmHWM`); `None` elsewhere.
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
 }
