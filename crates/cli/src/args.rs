@@ -147,7 +147,7 @@ pub(crate) struct PatchArgs {
     #[arg(long, value_name = "K")]
     pub(crate) variations: Option<usize>,
     /// Noise of the noisy initializations, in standard deviations of each channel.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 2.0)]
     pub(crate) noise: f32,
 }
 

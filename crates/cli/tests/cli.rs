@@ -200,3 +200,88 @@ fn fit_works_on_real_clips_with_every_method() {
         }
     }
 }
+
+#[test]
+fn patch_reaches_any_length_and_reports_its_run() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh"], dir.path())), 0);
+    let source = read(&dir.path().join("demo.bvh"));
+    for (scale, name) in
+        [("0.1", "tenth.bvh"), ("0.5", "half.bvh"), ("2", "double.bvh"), ("10", "ten.bvh")]
+    {
+        let out = mosum(
+            &[
+                "fit",
+                "demo.bvh",
+                "--scale",
+                scale,
+                "--method",
+                "patch",
+                "-o",
+                name,
+                "--report",
+                &format!("{name}.json"),
+            ],
+            dir.path(),
+        );
+        assert_eq!(code(&out), 0, "{scale}: {}", stderr(&out));
+        let result = read(&dir.path().join(name));
+        let expected =
+            (source.num_frames() as f64 * scale.parse::<f64>().unwrap()).round() as usize;
+        assert_eq!(result.num_frames(), expected, "x{scale}");
+        assert_eq!(result.frame_time_secs().to_bits(), source.frame_time_secs().to_bits());
+        let report: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(dir.path().join(format!("{name}.json"))).unwrap(),
+        )
+        .unwrap();
+        let run = &report["runs"][0];
+        assert_eq!(run["output_frames"], expected);
+        assert_eq!(run["config"]["method"]["method"], "patch");
+        assert_eq!(run["config"]["method"]["patch_size"], 11);
+        assert!(report["mosum_version"].is_string());
+        assert!(run["timings_secs"]["stages"].as_array().is_some_and(|s| !s.is_empty()));
+    }
+}
+
+#[test]
+fn patch_variations_differ_by_seed_and_repeat_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = |out: &str, seed: &str| {
+        vec![
+            "fit",
+            "--demo",
+            "--scale",
+            "0.5",
+            "--method",
+            "patch",
+            "--variations",
+            "2",
+            "--seed",
+            seed,
+            "-o",
+            out,
+        ]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>()
+    };
+    for (out, seed) in [("a.bvh", "3"), ("b.bvh", "3")] {
+        let a = args(out, seed);
+        let refs: Vec<&str> = a.iter().map(String::as_str).collect();
+        let run = mosum(&refs, dir.path());
+        assert_eq!(code(&run), 0, "{}", stderr(&run));
+    }
+    let bytes = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+    assert_eq!(bytes("a-1.bvh"), bytes("b-1.bvh"), "same seed, same output");
+    assert_eq!(bytes("a-2.bvh"), bytes("b-2.bvh"));
+    assert_ne!(bytes("a-1.bvh"), bytes("a-2.bvh"), "variations differ");
+    let order_keeping = mosum(
+        &["fit", "--demo", "--scale", "0.5", "--method", "patch", "-o", "plain.bvh"],
+        dir.path(),
+    );
+    assert_eq!(code(&order_keeping), 0);
+    assert_ne!(bytes("plain.bvh"), bytes("a-1.bvh"));
+    let misuse =
+        mosum(&["fit", "--demo", "--scale", "0.5", "--variations", "2", "-o", "x.bvh"], dir.path());
+    assert_eq!(code(&misuse), 1, "variations need the patch method");
+}
