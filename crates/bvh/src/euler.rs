@@ -13,6 +13,11 @@ use mosum_motion::{Axis, EulerOrder};
 /// error of this choice stays below 1e-12 rad.
 const LOCK_COS: f64 = 1e-12;
 
+/// Above this cos(middle angle) the last angle is read from the matrix directly; below it (near
+/// lock, where the matrix entries lose relative precision) it is solved from the residual
+/// rotation so that errors in the first two angles are compensated.
+const DIRECT_COS: f64 = 1e-3;
+
 /// Angles (radians) for rotation channels about `axes` (in `CHANNELS` order) whose product
 /// `R_axes[0](out[0]) * R_axes[1](out[1]) * ...` is `q`, each as close as possible to
 /// `reference` (the previous frame's angles). All three slices have the same length.
@@ -87,6 +92,13 @@ fn euler_solutions(order: EulerOrder, q: DQuat, locked_first: f64) -> [[f64; 3];
     // atan2 keeps the middle angle accurate near +-90 degrees, where asin loses half the digits.
     let cos_b = r(i, i).hypot(r(i, j));
     let b = (s * r(i, k)).atan2(cos_b);
+    if cos_b > DIRECT_COS {
+        // Well away from lock the matrix gives every angle to full precision, and the second
+        // branch is (a + pi, pi - b, c + pi).
+        let a = (-s * r(j, k)).atan2(r(k, k));
+        let c = (-s * r(i, j)).atan2(r(i, i));
+        return [[a, b, c], [a + PI, PI - b, c + PI]];
+    }
     let a = if cos_b > LOCK_COS { (-s * r(j, k)).atan2(r(k, k)) } else { locked_first };
     let a2 = if cos_b > LOCK_COS { a + PI } else { locked_first };
     let b2 = if cos_b > LOCK_COS { PI - b } else { b };
