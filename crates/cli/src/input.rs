@@ -45,9 +45,14 @@ pub(crate) fn load_demo(config: &DemoConfig) -> Result<Loaded> {
 
 /// Loads the input the user named.
 pub(crate) fn load(input: &InputArgs, read: &ReadArgs, ui: &Ui) -> Result<Loaded> {
-    let Some(path) = &input.input else {
-        return load_demo(&DemoConfig::default());
-    };
+    match &input.input {
+        Some(path) => load_path(path, read, ui),
+        None => load_demo(&DemoConfig::default()),
+    }
+}
+
+/// Loads one BVH file and builds its motion.
+pub(crate) fn load_path(path: &Path, read: &ReadArgs, ui: &Ui) -> Result<Loaded> {
     let options = ReadOptions { strict: read.strict };
     let file = read_bvh(path, &options, ui)?;
     let motion = file

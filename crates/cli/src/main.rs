@@ -13,6 +13,7 @@ use clap::Parser;
 fn main() -> ExitCode {
     // clap exits with 2 on bad usage (and 0 for --help / --version).
     let cli = args::Cli::parse();
+    output::install_interrupt_handler();
     let ui = commands::Ui { quiet: cli.quiet };
     match commands::run(cli.command, &ui) {
         Ok(()) => ExitCode::SUCCESS,

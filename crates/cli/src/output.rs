@@ -4,8 +4,31 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use anyhow::{Context, Result, bail};
+
+/// Temporary files being written right now; removed by the interrupt handler.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    PENDING.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// On Ctrl-C (or SIGTERM), removes the temporary files being written and exits with 130, so an
+/// interrupted run leaves no partial output: finished outputs are complete, the rest absent.
+pub(crate) fn install_interrupt_handler() {
+    let result = ctrlc::set_handler(|| {
+        for path in pending().iter() {
+            let _ = std::fs::remove_file(path);
+        }
+        eprintln!("interrupted; no partial output was left");
+        std::process::exit(130);
+    });
+    if let Err(error) = result {
+        eprintln!("warning: cannot watch for Ctrl-C: {error}");
+    }
+}
 
 /// An output path that passed the checks of [`OutputPlan::check`].
 #[derive(Debug)]

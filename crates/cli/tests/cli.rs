@@ -285,3 +285,33 @@ fn patch_variations_differ_by_seed_and_repeat_exactly() {
         mosum(&["fit", "--demo", "--scale", "0.5", "--variations", "2", "-o", "x.bvh"], dir.path());
     assert_eq!(code(&misuse), 1, "variations need the patch method");
 }
+
+#[test]
+fn a_folder_is_processed_past_bad_files_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("clips");
+    std::fs::create_dir_all(input.join("nested")).unwrap();
+    assert_eq!(code(&mosum(&["demo", "-o", "clips/a.bvh"], dir.path())), 0);
+    assert_eq!(code(&mosum(&["demo", "-o", "clips/nested/b.bvh", "--seed", "5"], dir.path())), 0);
+    std::fs::write(input.join("broken.bvh"), "HIERARCHY\nROOT x\n{\n").unwrap();
+    std::fs::write(input.join("notes.txt"), "not a clip").unwrap();
+
+    let first = mosum(&["fit", "clips", "--scale", "0.5", "-o", "out"], dir.path());
+    assert_eq!(code(&first), 1, "one file failed: {}", stderr(&first));
+    let table = stdout(&first);
+    assert!(table.contains("broken.bvh") && table.contains("FAILED"), "{table}");
+    assert!(table.contains("2 done") && table.contains("1 failed"), "{table}");
+    let a = read(&dir.path().join("out/a.bvh"));
+    assert_eq!(a.num_frames(), 570);
+    assert!(dir.path().join("out/nested/b.bvh").is_file(), "relative paths are kept");
+    assert!(!dir.path().join("out/broken.bvh").exists(), "no output for a failed file");
+    assert!(!dir.path().join("out/notes.txt").exists());
+
+    std::fs::remove_file(input.join("broken.bvh")).unwrap();
+    let again = mosum(&["fit", "clips", "--scale", "0.5", "-o", "out"], dir.path());
+    assert_eq!(code(&again), 0, "{}", stderr(&again));
+    assert!(stdout(&again).contains("2 skipped"), "{}", stdout(&again));
+    let forced = mosum(&["fit", "clips", "--scale", "0.5", "-o", "out", "--force"], dir.path());
+    assert_eq!(code(&forced), 0);
+    assert!(stdout(&forced).contains("2 done"), "{}", stdout(&forced));
+}

@@ -14,11 +14,54 @@ use serde_json::json;
 
 use crate::args::{FitArgs, LengthArgs, MethodArg, PatchArgs, SearchArg};
 use crate::commands::Ui;
-use crate::input::load;
+use crate::input::{Loaded, load};
 use crate::output::OutputPlan;
 
+/// Retimes one loaded motion and writes it through `plan`; returns the run's report record and
+/// the number of frames written.
+pub(crate) fn fit_one(
+    loaded: &Loaded,
+    config: &RetimeConfig,
+    plan: &OutputPlan,
+    bar: &ProgressBar,
+) -> Result<(serde_json::Value, usize)> {
+    let run_started = Instant::now();
+    let retimed = retime(&loaded.motion, config, &mut |p| {
+        bar.set_message(p.stage);
+        bar.set_position((p.fraction * 1000.0) as u64);
+    })
+    .with_context(|| format!("{}: cannot retime", loaded.name))?;
+    let layout_started = Instant::now();
+    let file =
+        loaded.file.with_motion_copying(&retimed.motion, &retimed.copies).with_context(|| {
+            format!("{}: cannot write the result in the input's layout", loaded.name)
+        })?;
+    let layout_secs = layout_started.elapsed().as_secs_f64();
+    let write_started = Instant::now();
+    plan.write(mosum_bvh::write(&file).as_bytes())?;
+    let write_secs = write_started.elapsed().as_secs_f64();
+    let record = json!({
+        "output": plan.path().display().to_string(),
+        "config": config,
+        "seed": config.seed,
+        "input_frames": loaded.motion.num_frames(),
+        "output_frames": retimed.motion.num_frames(),
+        "frame_time_secs": loaded.motion.frame_time_secs(),
+        "synthesis_fps": retimed.synthesis_fps,
+        "patch": retimed.patch_stats,
+        "timings_secs": {
+            "stages": retimed.timings,
+            "to_layout": layout_secs,
+            "write": write_secs,
+            "run": run_started.elapsed().as_secs_f64(),
+        },
+        "source_times": retimed.time_map.times(),
+    });
+    Ok((record, retimed.motion.num_frames()))
+}
+
 /// The one length the user gave (clap guarantees exactly one).
-fn target(length: &LengthArgs) -> TargetLength {
+pub(crate) fn target(length: &LengthArgs) -> TargetLength {
     match (length.frames, length.seconds, length.scale) {
         (Some(frames), _, _) => TargetLength::Frames(frames),
         (_, Some(seconds), _) => TargetLength::Seconds(seconds),
@@ -56,7 +99,7 @@ fn patch_config(args: &PatchArgs) -> Result<PatchConfig> {
     Ok(config)
 }
 
-fn method(args: &FitArgs) -> Result<Method> {
+pub(crate) fn method(args: &FitArgs) -> Result<Method> {
     if args.method != MethodArg::Patch && args.patch.variations.is_some() {
         bail!("--variations needs --method patch");
     }
@@ -90,7 +133,7 @@ fn outputs(out: &Path, variations: Option<usize>, seed: u64) -> Result<Vec<(Path
 }
 
 /// A progress bar on a terminal; hidden when stderr is piped or the user asked for quiet.
-fn progress_bar(ui: &Ui, label: &str) -> ProgressBar {
+pub(crate) fn progress_bar(ui: &Ui, label: &str) -> ProgressBar {
     if ui.quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
@@ -104,6 +147,9 @@ fn progress_bar(ui: &Ui, label: &str) -> ProgressBar {
 }
 
 pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
+    if let Some(folder) = args.input.input.as_deref().filter(|p| p.is_dir()) {
+        return super::batch::run(args, folder, ui);
+    }
     let started = Instant::now();
     let method = method(args)?;
     let inputs: Vec<&Path> = args.input.input.iter().map(|p| p.as_path()).collect();
@@ -124,7 +170,6 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
     let read_secs = started.elapsed().as_secs_f64();
     let mut runs = Vec::with_capacity(plans.len());
     for (plan, seed) in &plans {
-        let run_started = Instant::now();
         let config = RetimeConfig {
             target: target(&args.length),
             method: method.clone(),
@@ -132,47 +177,19 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
             seed: *seed,
         };
         let bar = progress_bar(ui, method.name());
-        let retimed = retime(&loaded.motion, &config, &mut |p| {
-            bar.set_message(p.stage);
-            bar.set_position((p.fraction * 1000.0) as u64);
-        })
-        .with_context(|| format!("{}: cannot retime", loaded.name))?;
+        let (record, frames) = fit_one(&loaded, &config, plan, &bar)?;
         bar.finish_and_clear();
-        let layout_started = Instant::now();
-        let file = loaded.file.with_motion_copying(&retimed.motion, &retimed.copies).with_context(
-            || format!("{}: cannot write the result in the input's layout", loaded.name),
-        )?;
-        let layout_secs = layout_started.elapsed().as_secs_f64();
-        let write_started = Instant::now();
-        plan.write(mosum_bvh::write(&file).as_bytes())?;
-        let write_secs = write_started.elapsed().as_secs_f64();
         ui.note(&format!(
             "wrote {} ({} -> {} frames, {:.2} s -> {:.2} s, method {}, seed {})",
             plan.path().display(),
             loaded.motion.num_frames(),
-            retimed.motion.num_frames(),
+            frames,
             loaded.motion.duration_secs(),
-            retimed.motion.duration_secs(),
+            frames as f64 * loaded.motion.frame_time_secs(),
             method.name(),
             seed
         ));
-        runs.push(json!({
-            "output": plan.path().display().to_string(),
-            "config": config,
-            "seed": seed,
-            "input_frames": loaded.motion.num_frames(),
-            "output_frames": retimed.motion.num_frames(),
-            "frame_time_secs": loaded.motion.frame_time_secs(),
-            "synthesis_fps": retimed.synthesis_fps,
-            "patch": retimed.patch_stats,
-            "timings_secs": {
-                "stages": retimed.timings,
-                "to_layout": layout_secs,
-                "write": write_secs,
-                "run": run_started.elapsed().as_secs_f64(),
-            },
-            "source_times": retimed.time_map.times(),
-        }));
+        runs.push(record);
     }
     if let Some(plan) = report_out {
         let report = json!({
@@ -191,7 +208,7 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
 }
 
 /// Peak resident memory of this process so far, in MiB (Linux `VmHWM`); `None` elsewhere.
-fn peak_rss_mib() -> Option<f64> {
+pub(crate) fn peak_rss_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;

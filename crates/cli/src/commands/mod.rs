@@ -1,5 +1,6 @@
 //! The subcommands, one module each, and what they share: messages to the user.
 
+mod batch;
 mod demo;
 mod fit;
 mod info;
