@@ -315,3 +315,36 @@ fn a_folder_is_processed_past_bad_files_and_resumes() {
     assert_eq!(code(&forced), 0);
     assert!(stdout(&forced).contains("2 done"), "{}", stdout(&forced));
 }
+
+#[test]
+fn an_interrupted_run_leaves_no_partial_files() {
+    let dir = tempfile::tempdir().unwrap();
+    for delay_ms in [50u64, 300, 1000] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_mosum"))
+            .args([
+                "fit", "--demo", "--scale", "10", "--method", "patch", "-o", "big.bvh", "--force",
+            ])
+            .current_dir(dir.path())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = Command::new("kill").args(["-INT", &child.id().to_string()]).status();
+        let status = child.wait().unwrap();
+        let leftovers: Vec<PathBuf> = files_in(dir.path())
+            .into_iter()
+            .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().contains(".tmp")))
+            .collect();
+        assert!(leftovers.is_empty(), "after {delay_ms} ms: {leftovers:?}");
+        let out = dir.path().join("big.bvh");
+        if status.success() {
+            assert_eq!(read(&out).num_frames(), 11400, "a finished run wrote everything");
+        } else {
+            assert_eq!(status.code(), Some(130), "after {delay_ms} ms: {status:?}");
+            if out.exists() {
+                // Left by an earlier, finished round: still whole.
+                assert_eq!(read(&out).num_frames(), 11400);
+            }
+        }
+    }
+}
