@@ -25,6 +25,53 @@ pub(crate) enum Command {
     Demo(DemoArgs),
     /// Retime a clip to an exact length.
     Fit(FitArgs),
+    /// Find a clip's unique and common parts: motion words, motifs, a per-frame score.
+    Analyze(AnalyzeArgs),
+    /// Learn motion words and motifs over a folder of clips, for tf-idf weighting.
+    Codebook(CodebookArgs),
+}
+
+/// Arguments of `mosum analyze`.
+#[derive(Debug, Args)]
+pub(crate) struct AnalyzeArgs {
+    #[command(flatten)]
+    pub(crate) input: InputArgs,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// Write the timeline (scores, motifs, segments) as JSON.
+    #[arg(short, long, value_name = "TIMELINE.json")]
+    pub(crate) output: Option<PathBuf>,
+    /// Draw the timeline as a PNG picture.
+    #[arg(long, value_name = "TIMELINE.png")]
+    pub(crate) plot: Option<PathBuf>,
+    /// Weight motifs by tf-idf against this codebook (from `mosum codebook`).
+    #[arg(long, value_name = "CODEBOOK.json")]
+    pub(crate) codebook: Option<PathBuf>,
+    /// Replace existing output files.
+    #[arg(long)]
+    pub(crate) force: bool,
+    /// Seed of k-means.
+    #[arg(long)]
+    pub(crate) seed: Option<u64>,
+}
+
+/// Arguments of `mosum codebook`.
+#[derive(Debug, Args)]
+pub(crate) struct CodebookArgs {
+    /// Folder of BVH clips (searched recursively).
+    #[arg(value_name = "DIR")]
+    pub(crate) folder: PathBuf,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// The codebook file to write.
+    #[arg(short, long, value_name = "CODEBOOK.json")]
+    pub(crate) output: PathBuf,
+    /// Number of motifs.
+    #[arg(long, default_value_t = 100)]
+    pub(crate) motifs: usize,
+    /// Replace an existing output file.
+    #[arg(long)]
+    pub(crate) force: bool,
 }
 
 /// Where the motion comes from: a BVH file or the built-in demo.

@@ -37,7 +37,7 @@ struct Row {
 
 /// Every `.bvh` file under `folder` (iteratively, no recursion), sorted, leaving out anything
 /// under `exclude` (the output folder, when it lies inside the input folder).
-fn bvh_files(folder: &Path, exclude: Option<&Path>) -> Vec<PathBuf> {
+pub(crate) fn bvh_files(folder: &Path, exclude: Option<&Path>) -> Vec<PathBuf> {
     let mut files = Vec::new();
     let mut pending = vec![folder.to_path_buf()];
     while let Some(dir) = pending.pop() {

@@ -1,5 +1,6 @@
 //! The subcommands, one module each, and what they share: messages to the user.
 
+mod analyze;
 mod batch;
 mod demo;
 mod fit;
@@ -38,5 +39,7 @@ pub(crate) fn run(command: Command, ui: &Ui) -> Result<()> {
         Command::Info(args) => info::run(&args, ui),
         Command::Demo(args) => demo::run(&args, ui),
         Command::Fit(args) => fit::run(&args, ui),
+        Command::Analyze(args) => analyze::run(&args, ui),
+        Command::Codebook(args) => analyze::codebook(&args, ui),
     }
 }
