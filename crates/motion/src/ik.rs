@@ -7,7 +7,7 @@
 
 use glam::{DMat3, DQuat, DVec3};
 
-use crate::kinematics::pose;
+use crate::kinematics::{Pose, pose};
 use crate::motion::Motion;
 use crate::skeleton::Skeleton;
 
@@ -247,6 +247,21 @@ pub fn apply_two_bone_ik(
     end_orientation: EndOrientation,
 ) -> TwoBoneSolution {
     let world = pose(motion, frame);
+    apply_two_bone_ik_with_pose(motion, frame, &world, chain, target, pole, end_orientation)
+}
+
+/// [`apply_two_bone_ik`] with the frame's world pose already computed (`world` must be
+/// [`pose`]`(motion, frame)`, or agree with it on the chain's joints and their parents), so
+/// that several disjoint chains of one frame (the legs) share one forward-kinematics pass.
+pub fn apply_two_bone_ik_with_pose(
+    motion: &mut Motion,
+    frame: usize,
+    world: &Pose,
+    chain: &TwoBoneChain,
+    target: DVec3,
+    pole: DVec3,
+    end_orientation: EndOrientation,
+) -> TwoBoneSolution {
     let [root, mid, end] = chain.joints();
     let solution = solve_two_bone(
         world.positions[root],

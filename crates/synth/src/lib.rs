@@ -11,9 +11,11 @@
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
+pub mod cleanup;
 pub mod matrix;
 pub mod patch;
 pub mod pipeline;
+pub mod plan;
 pub mod resample;
 pub mod seam;
 pub mod target;

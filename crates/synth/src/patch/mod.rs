@@ -140,6 +140,20 @@ pub enum PatchError {
         /// The number of weights given.
         found: usize,
     },
+    /// The initial matrix of [`refine`] does not match the source's channels or its time list.
+    #[error(
+        "the initial matrix has {cols} channels and {times} times for {rows} frames; the source has {expected} channels"
+    )]
+    InitialShape {
+        /// The source's channel count.
+        expected: usize,
+        /// Channels of the initial matrix.
+        cols: usize,
+        /// Frames of the initial matrix.
+        rows: usize,
+        /// Length of the time list.
+        times: usize,
+    },
 }
 
 /// The search used at one level.
@@ -289,6 +303,71 @@ pub fn synthesize(
             patch_size: patch,
             linear_resample_fallback: false,
             levels,
+            elapsed_secs: started.elapsed().as_secs_f64(),
+        },
+    })
+}
+
+/// Polishes `initial` (frames x channels, the same channels as `source`) by the search-and-blend
+/// iterations of the finest level only, with `initial_times[i]` the source frame that output
+/// frame `i` was taken from (it centres the band search and seeds the returned time map). No
+/// pyramid and no initialization: the arrangement of `initial` is kept and only the patches are
+/// re-matched and blended, which smooths seams (used to polish a content-aware plan).
+pub fn refine(
+    source: MatrixRef<'_>,
+    initial: MatrixRef<'_>,
+    initial_times: &[f64],
+    config: &PatchConfig,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<PatchResult, PatchError> {
+    let started = Instant::now();
+    let target_frames = initial.rows();
+    check_inputs(source, target_frames, config)?;
+    if initial.cols() != source.cols() || initial_times.len() != target_frames {
+        return Err(PatchError::InitialShape {
+            expected: source.cols(),
+            cols: initial.cols(),
+            rows: target_frames,
+            times: initial_times.len(),
+        });
+    }
+    if let Some(index) = initial.data().iter().position(|x| !x.is_finite()) {
+        let cols = initial.cols().max(1);
+        let (frame, channel) = (index / cols, index % cols);
+        return Err(PatchError::NonFinite { frame, channel, value: initial.data()[index] });
+    }
+    let cols = source.cols();
+    let patch = config.patch_size.min(source.rows()).min(target_frames);
+    let times = initial_times.to_vec();
+    if patch < MIN_PATCH || cols == 0 {
+        return Ok(PatchResult {
+            data: initial.data().to_vec(),
+            cols,
+            source_times: TimeMap::new(times),
+            stats: PatchStats {
+                patch_size: patch,
+                linear_resample_fallback: true,
+                levels: Vec::new(),
+                elapsed_secs: started.elapsed().as_secs_f64(),
+            },
+        });
+    }
+    let mut state = Blended { frames: initial.data().to_vec(), anchors: times.clone(), times };
+    let report = &mut |iteration| {
+        let iterations = config.iterations_per_level;
+        progress(&Progress { level: 0, levels: 1, iteration, iterations, target_frames })
+    };
+    let mut stats = run_level(&mut state, source, patch, config, report);
+    stats.elapsed_secs = started.elapsed().as_secs_f64();
+    let Blended { frames, times, .. } = state;
+    Ok(PatchResult {
+        data: frames,
+        cols,
+        source_times: TimeMap::new(times),
+        stats: PatchStats {
+            patch_size: patch,
+            linear_resample_fallback: false,
+            levels: vec![stats],
             elapsed_secs: started.elapsed().as_secs_f64(),
         },
     })

@@ -1,0 +1,92 @@
+//! The typed settings of the clean-up after synthesis (foot pinning, floor, translation
+//! control), shared by every front end.
+
+use serde::{Deserialize, Serialize};
+
+use super::CleanupError;
+
+/// How the root's planar path is controlled.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TranslationMode {
+    /// [`TranslationMode::InPlace`] or [`TranslationMode::Locomotion`], as the source's
+    /// [`super::MotionKind`] says.
+    #[default]
+    Auto,
+    /// Keep the root inside the source's planar range, without a slow drift.
+    InPlace,
+    /// Match the source's travel per second (net and path speed).
+    Locomotion,
+    /// Leave the root path as it is.
+    Off,
+}
+
+/// Settings of [`super::clean_up`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CleanupConfig {
+    /// Length of the ease into and out of each pinned contact run, seconds (default 1/6 s: 5
+    /// frames at 30 fps, rounded to whole frames at the motion's real rate); >= 0.
+    pub ease_secs: f64,
+    /// Pin every foot contact run to its mean position with two-bone IK.
+    pub pin_feet: bool,
+    /// Keep every foot joint at or above its floor in the source.
+    pub keep_above_floor: bool,
+    /// Translation control of the root.
+    pub translation: TranslationMode,
+}
+
+impl Default for CleanupConfig {
+    fn default() -> Self {
+        CleanupConfig {
+            ease_secs: 5.0 / 30.0,
+            pin_feet: true,
+            keep_above_floor: true,
+            translation: TranslationMode::Auto,
+        }
+    }
+}
+
+impl CleanupConfig {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), CleanupError> {
+        if !(self.ease_secs.is_finite() && self.ease_secs >= 0.0 && self.ease_secs <= 10.0) {
+            return Err(CleanupError::Config {
+                field: "ease_secs",
+                reason: format!("must lie in [0, 10] seconds, got {}", self.ease_secs),
+            });
+        }
+        Ok(())
+    }
+
+    /// The ease length in whole frames at `frame_time_secs` seconds per frame.
+    pub fn ease_frames(&self, frame_time_secs: f64) -> usize {
+        let frames = self.ease_secs / frame_time_secs;
+        if frames.is_finite() && frames > 0.0 { frames.round() as usize } else { 0 }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ease_scales_with_the_frame_rate() {
+        let config = CleanupConfig::default();
+        assert_eq!(config.ease_frames(1.0 / 30.0), 5);
+        assert_eq!(config.ease_frames(1.0 / 120.0), 20);
+        assert_eq!(config.ease_frames(1.0 / 24.0), 4);
+    }
+
+    #[test]
+    fn rejects_bad_values_and_unknown_fields() {
+        assert!(CleanupConfig::default().validate().is_ok());
+        let bad = CleanupConfig { ease_secs: f64::NAN, ..CleanupConfig::default() };
+        assert!(matches!(bad.validate(), Err(CleanupError::Config { field: "ease_secs", .. })));
+        let parsed: CleanupConfig =
+            serde_json::from_str(r#"{"translation": "in_place", "pin_feet": false}"#).unwrap();
+        assert_eq!(parsed.translation, TranslationMode::InPlace);
+        assert!(!parsed.pin_feet && parsed.keep_above_floor);
+        assert!(serde_json::from_str::<CleanupConfig>(r#"{"ease": 3}"#).is_err());
+    }
+}

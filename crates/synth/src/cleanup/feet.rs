@@ -1,0 +1,386 @@
+//! Foot pinning and the floor: each contact run pinned to its mean position with analytic
+//! two-bone IK, eased in and out, and no foot joint left below its floor in the source.
+//!
+//! The idea follows Kovar, Schreiner and Gleicher, "Footskate Cleanup for Motion Capture
+//! Editing", SCA 2002 (one fixed position per constraint, an analytic leg solve, the adjustment
+//! blended in and out around the constraint), without their root and bone-length adjustments.
+//!
+//! # Legs
+//! The foot joints are grouped: a foot joint that descends from another foot joint is that
+//! one's *toe*; every other foot joint is an *ankle* with the IK chain grandparent -> parent ->
+//! ankle (`UpLeg -> Leg -> Foot`). An ankle is skipped (with its toe) when it has no
+//! grandparent, when its chain's upper joint is the skeleton root (moving it would move the
+//! whole body), or when that upper joint is an ancestor of another ankle (the solve would move
+//! that leg too). A second toe of one ankle is not pinned. Skipped feet still count for the
+//! floor, which the root then keeps.
+//!
+//! # Targets and ease
+//! Per foot joint and contact run, the target is the joint's mean world position over the run,
+//! its height raised to the joint's floor; inside the run the joint is put exactly there (when
+//! reachable). In the `E` frames before (after) a run, the correction that the run's first
+//! (last) frame needed is added with the weight `2x^3 - 3x^2 + 1`, `x = k / (E + 1)` at `k`
+//! frames from the run, so the swing keeps its shape and nothing changes where the correction
+//! is zero; where the eases of two runs overlap, their weighted corrections are averaged when
+//! the weights add up to more than 1, so the goal stays continuous.
+//!
+//! # Ankle and toe
+//! With the toe's goal `G` (its pinned or eased position) the ankle goes where the toe reaches
+//! `G` with the foot's world orientation kept (`G - (toe - ankle)`); as the ankle's own ease
+//! weight rises it turns about `G` (at the foot's length) towards the ankle's goal. Inside a
+//! toe run the toe thus stands exactly at its target (and the ankle, inside its own run too,
+//! stands still at the foot's length from it, towards its target); inside an ankle run without
+//! the toe's, the ankle stands at its target. The foot then turns by the smallest rotation
+//! that points the toe at `G`. So a foot flat on the floor keeps its orientation and both
+//! joints stand still, a heel that lifts pivots about the planted toe, and
+//! outside contacts nothing changes. The foot's world rotation is passed to the IK
+//! ([`EndOrientation::World`]), so the toe does not turn with the shin.
+
+use mosum_features::{BodyFrame, Contacts, FootJoints};
+use mosum_motion::ik::apply_two_bone_ik_with_pose;
+use mosum_motion::kinematics::pose;
+use mosum_motion::{DQuat, DVec3, EndOrientation, Motion, Pose, Skeleton, TwoBoneChain};
+
+use super::measure::JointPositions;
+
+/// One leg to pin: an ankle with its chain, and maybe a toe.
+#[derive(Clone, Debug)]
+pub(crate) struct Leg {
+    chain: TwoBoneChain,
+    /// Index of the ankle in [`FootJoints::joints`].
+    ankle: usize,
+    /// Index of the toe in [`FootJoints::joints`].
+    toe: Option<usize>,
+}
+
+/// The legs that can be pinned, and how many foot joints cannot.
+pub(crate) fn legs(skeleton: &Skeleton, feet: &FootJoints) -> (Vec<Leg>, usize) {
+    let joints: Vec<usize> = feet.indices();
+    let is_ancestor = |ancestor: usize, mut joint: usize| {
+        while let Some(parent) = skeleton.parent(joint) {
+            if parent == ancestor {
+                return true;
+            }
+            joint = parent;
+        }
+        false
+    };
+    // A foot joint with a foot ancestor is a toe of the shallowest such ancestor (an ankle).
+    let mut ankles = Vec::new();
+    let mut toes: Vec<(usize, usize)> = Vec::new();
+    for (index, &joint) in joints.iter().enumerate() {
+        let owner = joints
+            .iter()
+            .enumerate()
+            .filter(|&(_, &other)| is_ancestor(other, joint))
+            .min_by_key(|&(_, &other)| skeleton.depth(other));
+        match owner {
+            Some((owner, _)) => toes.push((owner, index)),
+            None => ankles.push(index),
+        }
+    }
+    let mut legs = Vec::new();
+    for &ankle in &ankles {
+        let joint = joints[ankle];
+        let Some(mid) = skeleton.parent(joint) else { continue };
+        let Some(upper) = skeleton.parent(mid) else { continue };
+        let moves_other =
+            ankles.iter().any(|&other| other != ankle && is_ancestor(upper, joints[other]));
+        if upper == 0 || moves_other {
+            continue;
+        }
+        let Ok(chain) = TwoBoneChain::new(skeleton, upper, mid, joint) else { continue };
+        let toe = toes
+            .iter()
+            .filter(|&&(owner, _)| owner == ankle)
+            .min_by_key(|&&(_, toe)| skeleton.depth(joints[toe]))
+            .map(|&(_, toe)| toe);
+        legs.push(Leg { chain, ankle, toe });
+    }
+    let pinned = legs.len() + legs.iter().filter(|leg| leg.toe.is_some()).count();
+    (legs, joints.len() - pinned)
+}
+
+/// Per frame, the eased pin of one foot joint.
+#[derive(Clone, Debug)]
+struct Pins {
+    /// (num_frames,): weight in [0, 1]; 1 inside a run.
+    weight: Vec<f64>,
+    /// (num_frames,): the run's target inside a run (world, file units).
+    inside: Vec<Option<DVec3>>,
+    /// (num_frames,): outside runs, the eased correction added to the joint's position.
+    offset: Vec<DVec3>,
+}
+
+impl Pins {
+    /// Where the joint should be at `frame`, given where it is.
+    fn goal(&self, frame: usize, current: DVec3) -> DVec3 {
+        self.inside[frame].unwrap_or(current + self.offset[frame])
+    }
+}
+
+/// The cubic ease `2x^3 - 3x^2 + 1` (1 at 0, 0 at 1).
+fn ease(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    2.0 * x * x * x - 3.0 * x * x + 1.0
+}
+
+/// Contact runs `[start, end)` of foot `foot`.
+fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for frame in 0..=contacts.num_frames() {
+        let on = frame < contacts.num_frames() && contacts.get(frame, foot);
+        match (on, start) {
+            (true, None) => start = Some(frame),
+            (false, Some(s)) => {
+                out.push((s, frame));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// Eased pins of foot joint `joint`.
+fn pins(
+    positions: &JointPositions,
+    joint: usize,
+    runs: &[(usize, usize)],
+    body: &BodyFrame,
+    floor: f64,
+    ease_frames: usize,
+) -> Pins {
+    let n = positions.num_frames();
+    let mut weight = vec![0.0; n];
+    let mut offset = vec![DVec3::ZERO; n];
+    let mut inside: Vec<Option<DVec3>> = vec![None; n];
+    for &(start, end) in runs {
+        let mean = (start..end).map(|frame| positions.at(frame, joint)).sum::<DVec3>()
+            / (end - start) as f64;
+        let lift = (floor - body.height(mean)).max(0.0);
+        let target = mean + body.up.unit() * lift;
+        inside[start..end].fill(Some(target));
+        // The correction at the run's first and last frame, faded out over the swing.
+        let before = target - positions.at(start, joint);
+        let after = target - positions.at(end - 1, joint);
+        for frame in start.saturating_sub(ease_frames)..start {
+            let w = ease((start - frame) as f64 / (ease_frames + 1) as f64);
+            weight[frame] += w;
+            offset[frame] += w * before;
+        }
+        for frame in end..(end + ease_frames).min(n) {
+            let w = ease((frame + 1 - end) as f64 / (ease_frames + 1) as f64);
+            weight[frame] += w;
+            offset[frame] += w * after;
+        }
+    }
+    for frame in 0..n {
+        if inside[frame].is_some() {
+            weight[frame] = 1.0;
+        } else if weight[frame] > 1.0 {
+            offset[frame] /= weight[frame];
+            weight[frame] = 1.0;
+        }
+    }
+    Pins { weight, inside, offset }
+}
+
+/// What [`pin`] did.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PinOutcome {
+    /// Contact runs pinned (of ankles and toes of pinnable legs).
+    pub(crate) runs: usize,
+    /// Frames where a leg's target was out of reach.
+    pub(crate) unreached: usize,
+}
+
+/// Pins every contact run of the pinnable legs.
+pub(crate) fn pin(
+    motion: &mut Motion,
+    legs: &[Leg],
+    feet: &FootJoints,
+    contacts: &Contacts,
+    body: &BodyFrame,
+    floors: &[f64],
+    ease_frames: usize,
+) -> PinOutcome {
+    let positions = JointPositions::compute(motion);
+    let mut outcome = PinOutcome::default();
+    let mut leg_pins = Vec::with_capacity(legs.len());
+    for leg in legs {
+        let mut make = |foot: usize| {
+            let foot_runs = runs(contacts, foot);
+            outcome.runs += foot_runs.len();
+            let joint = feet.joints[foot].joint;
+            pins(&positions, joint, &foot_runs, body, floors[foot], ease_frames)
+        };
+        let ankle = make(leg.ankle);
+        let toe = leg.toe.map(&mut make);
+        leg_pins.push((ankle, toe));
+    }
+    let tiny = 1e-9 * body.body_height;
+    let mut last_bend = vec![DVec3::ZERO; legs.len()];
+    for frame in 0..motion.num_frames() {
+        if !leg_pins.iter().any(|(a, t)| {
+            a.weight[frame] > 0.0 || t.as_ref().is_some_and(|t| t.weight[frame] > 0.0)
+        }) {
+            continue;
+        }
+        let world = pose(motion, frame);
+        for ((leg, (ankle_pins, toe_pins)), last_bend) in
+            legs.iter().zip(&leg_pins).zip(&mut last_bend)
+        {
+            let joint = leg.chain.joints()[2];
+            let a = world.positions[joint];
+            let w_a = ankle_pins.weight[frame];
+            let a_goal = ankle_pins.goal(frame, a);
+            let foot_rotation = world.rotations[joint];
+            let toe = leg.toe.map(|t| feet.joints[t].joint);
+            let toe_goal = match (toe, toe_pins) {
+                (Some(toe), Some(pins)) if pins.weight[frame] > 0.0 => {
+                    let o = world.positions[toe];
+                    Some((o, pins.goal(frame, o)))
+                }
+                _ => None,
+            };
+            let (goal, rotation) = match toe_goal {
+                None if w_a > 0.0 => (a_goal, foot_rotation),
+                None => continue,
+                Some((o, g)) => {
+                    let keep = g - (o - a);
+                    // Inside the toe's run the toe stands exactly at its target and the ankle
+                    // turns about it; else, inside the ankle's run, the ankle wins.
+                    let toe_inside = toe_pins.as_ref().is_some_and(|t| t.inside[frame].is_some());
+                    let goal = if !toe_inside && ankle_pins.inside[frame].is_some() {
+                        a_goal
+                    } else if w_a > 0.0 {
+                        on_sphere(g, keep, a_goal, w_a)
+                    } else {
+                        keep
+                    };
+                    let turn = DQuat::from_rotation_arc_checked(o - a, g - goal);
+                    (goal, (turn * foot_rotation).normalize())
+                }
+            };
+            if (goal - a).length() <= tiny && rotation.angle_between(foot_rotation) <= 1e-12 {
+                continue;
+            }
+            if let Some(current) = bend(&world, &leg.chain) {
+                *last_bend = current;
+            }
+            // The legs' chains are disjoint subtrees, so one pose serves all of them.
+            let solution = apply_two_bone_ik_with_pose(
+                motion,
+                frame,
+                &world,
+                &leg.chain,
+                goal,
+                *last_bend,
+                EndOrientation::World(rotation),
+            );
+            if (solution.end - goal).length() > 1e-4 * body.body_height {
+                outcome.unreached += 1;
+            }
+        }
+    }
+    outcome
+}
+
+/// The direction in which the chain's mid joint sits off the line from its root to its end
+/// (the knee's bend), when the chain is bent by more than about 0.06 degrees.
+fn bend(world: &Pose, chain: &TwoBoneChain) -> Option<DVec3> {
+    let [upper, mid, end] = chain.joints();
+    let (root, knee, foot) = (world.positions[upper], world.positions[mid], world.positions[end]);
+    let line = (foot - root).try_normalize()?;
+    let offset = (knee - root) - line * line.dot(knee - root);
+    (offset.length() > 1e-3 * (knee - root).length()).then_some(offset)
+}
+
+/// The point at `from`'s distance from `center`, in the direction from `center` that turns
+/// from `from`'s towards `to`'s by share `t` (normalized lerp).
+fn on_sphere(center: DVec3, from: DVec3, to: DVec3, t: f64) -> DVec3 {
+    let (u, v) = (from - center, to - center);
+    let length = u.length();
+    let direction =
+        (u.normalize_or_zero() * (1.0 - t) + v.normalize_or_zero() * t).normalize_or_zero();
+    if direction == DVec3::ZERO {
+        return from + t * (to - from);
+    }
+    center + direction * length
+}
+
+/// Smallest rotation taking the direction of `from` to that of `to` (identity when either is
+/// zero).
+trait RotationArc {
+    fn from_rotation_arc_checked(from: DVec3, to: DVec3) -> DQuat;
+}
+
+impl RotationArc for DQuat {
+    fn from_rotation_arc_checked(from: DVec3, to: DVec3) -> DQuat {
+        match (from.try_normalize(), to.try_normalize()) {
+            (Some(f), Some(t)) => DQuat::from_rotation_arc(f, t),
+            _ => DQuat::IDENTITY,
+        }
+    }
+}
+
+/// Raises every foot joint that is below its floor: the leg's ankle by IK when the leg is
+/// pinnable, then the root by the smallest smooth lift for what is left. Returns the number of
+/// frames whose root was lifted.
+pub(crate) fn keep_above_floor(
+    motion: &mut Motion,
+    legs: &[Leg],
+    feet: &FootJoints,
+    body: &BodyFrame,
+    floors: &[f64],
+    ease_frames: usize,
+) -> usize {
+    let up = body.up.unit();
+    let tiny = 1e-9 * body.body_height;
+    let n = motion.num_frames();
+    let mut deficits = vec![0.0f64; n];
+    for (frame, deficit) in deficits.iter_mut().enumerate() {
+        let mut world = pose(motion, frame);
+        let below = |world: &Pose, foot: usize| {
+            floors[foot] - body.height(world.positions[feet.joints[foot].joint])
+        };
+        let mut changed = false;
+        for leg in legs {
+            let lift = std::iter::once(leg.ankle)
+                .chain(leg.toe)
+                .map(|foot| below(&world, foot))
+                .fold(0.0, f64::max);
+            if lift > tiny {
+                let joint = leg.chain.joints()[2];
+                let pole = bend(&world, &leg.chain).unwrap_or(DVec3::ZERO);
+                let goal = world.positions[joint] + up * lift;
+                let keep = EndOrientation::KeepWorld;
+                apply_two_bone_ik_with_pose(motion, frame, &world, &leg.chain, goal, pole, keep);
+                changed = true;
+            }
+        }
+        if changed {
+            world = pose(motion, frame);
+        }
+        *deficit = (0..feet.joints.len()).map(|foot| below(&world, foot)).fold(0.0, f64::max);
+    }
+    // The smallest lift >= every frame's deficit that eases in and out like the pins.
+    let mut lifted = 0;
+    for frame in 0..n {
+        let first = frame.saturating_sub(ease_frames);
+        let last = (frame + ease_frames + 1).min(n);
+        let lift = (first..last)
+            .map(|other| {
+                let k = frame.abs_diff(other);
+                deficits[other] * ease(k as f64 / (ease_frames + 1) as f64)
+            })
+            .fold(0.0, f64::max);
+        if lift > tiny {
+            let root = motion.root_position(frame);
+            motion.set_root_position(frame, root + up * lift);
+            lifted += 1;
+        }
+    }
+    lifted
+}

@@ -1,0 +1,237 @@
+//! Motion measures shared by the clean-up and the metrics (algorithms.md section 7): foot
+//! sliding, root drift and travel, largest frame-to-frame jump, mean joint speed.
+//!
+//! Everything is scale-free where it can be: lengths in body heights, speeds in body heights per
+//! second. Planar quantities live on the floor plane of a [`BodyFrame`] (its
+//! [`BodyFrame::plane`] coordinates, file units).
+
+use mosum_features::{BodyFrame, Contacts, FootJoints};
+use mosum_motion::{DVec3, Motion, world_positions_all};
+use serde::{Deserialize, Serialize};
+
+/// World positions of every joint at every frame of a motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointPositions {
+    num_frames: usize,
+    num_joints: usize,
+    /// (num_frames, num_joints) row-major, file units.
+    positions: Vec<DVec3>,
+}
+
+impl JointPositions {
+    /// Runs forward kinematics over the whole motion.
+    pub fn compute(motion: &Motion) -> JointPositions {
+        JointPositions {
+            num_frames: motion.num_frames(),
+            num_joints: motion.num_joints(),
+            positions: world_positions_all(motion),
+        }
+    }
+
+    /// Number of frames.
+    pub fn num_frames(&self) -> usize {
+        self.num_frames
+    }
+
+    /// Number of joints.
+    pub fn num_joints(&self) -> usize {
+        self.num_joints
+    }
+
+    /// World position of `joint` at `frame`, file units.
+    pub fn at(&self, frame: usize, joint: usize) -> DVec3 {
+        self.positions[frame * self.num_joints + joint]
+    }
+
+    /// The positions of one frame; (num_joints,).
+    pub fn frame(&self, frame: usize) -> &[DVec3] {
+        &self.positions[frame * self.num_joints..(frame + 1) * self.num_joints]
+    }
+}
+
+/// Foot sliding: the mean horizontal speed of the foot joints over the frame steps `t -> t + 1`
+/// where the foot is in contact at both frames, in body heights per second. `contacts` is
+/// (num_frames, num_feet) in `feet` order and must match `positions`' frames (extra frames or
+/// feet on either side are ignored). `None` when no foot is in contact at two consecutive frames.
+pub fn foot_sliding(
+    positions: &JointPositions,
+    body: &BodyFrame,
+    feet: &FootJoints,
+    contacts: &Contacts,
+    frame_time_secs: f64,
+) -> Option<f64> {
+    let num_frames = positions.num_frames().min(contacts.num_frames());
+    let num_feet = feet.joints.len().min(contacts.num_feet());
+    let (mut sum, mut count) = (0.0, 0usize);
+    for frame in 1..num_frames {
+        for (foot, joint) in feet.joints.iter().take(num_feet).enumerate() {
+            if contacts.get(frame - 1, foot) && contacts.get(frame, foot) {
+                let a = body.plane(positions.at(frame - 1, joint.joint));
+                let b = body.plane(positions.at(frame, joint.joint));
+                sum += (b[0] - a[0]).hypot(b[1] - a[1]);
+                count += 1;
+            }
+        }
+    }
+    (count > 0).then(|| sum / count as f64 / (frame_time_secs * body.body_height))
+}
+
+/// The largest world displacement of any joint between two consecutive frames, in body heights;
+/// 0 for fewer than 2 frames.
+pub fn largest_jump(positions: &JointPositions, body: &BodyFrame) -> f64 {
+    let mut largest = 0.0f64;
+    for frame in 1..positions.num_frames() {
+        for (a, b) in positions.frame(frame - 1).iter().zip(positions.frame(frame)) {
+            largest = largest.max((*b - *a).length());
+        }
+    }
+    largest / body.body_height
+}
+
+/// The mean speed of all joints over all frame steps, in body heights per second; `None` for
+/// fewer than 2 frames or no joints.
+pub fn mean_joint_speed(
+    positions: &JointPositions,
+    body: &BodyFrame,
+    frame_time_secs: f64,
+) -> Option<f64> {
+    let steps = positions.num_frames().saturating_sub(1) * positions.num_joints();
+    if steps == 0 {
+        return None;
+    }
+    let mut sum = 0.0;
+    for frame in 1..positions.num_frames() {
+        for (a, b) in positions.frame(frame - 1).iter().zip(positions.frame(frame)) {
+            sum += (*b - *a).length();
+        }
+    }
+    Some(sum / steps as f64 / (frame_time_secs * body.body_height))
+}
+
+/// The root's path on the floor plane: (num_frames,) plane coordinates, file units.
+pub fn root_path(motion: &Motion, body: &BodyFrame) -> Vec<[f64; 2]> {
+    (0..motion.num_frames()).map(|frame| body.plane(motion.root_position(frame))).collect()
+}
+
+/// Mean point of a planar path; `[0, 0]` when it is empty.
+pub fn mean_point(path: &[[f64; 2]]) -> [f64; 2] {
+    let n = path.len().max(1) as f64;
+    let sum = path.iter().fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
+    [sum[0] / n, sum[1] / n]
+}
+
+/// The furthest distance of a path's points from `center`, in the path's units; 0 when empty.
+/// Root drift (algorithms.md section 7) is this for the result over this for the source, both
+/// about the source's [`mean_point`].
+pub fn max_distance(path: &[[f64; 2]], center: [f64; 2]) -> f64 {
+    path.iter().map(|p| distance(*p, center)).fold(0.0, f64::max)
+}
+
+/// Length of a planar polyline, in its units.
+pub fn path_length(path: &[[f64; 2]]) -> f64 {
+    path.windows(2).map(|w| distance(w[0], w[1])).sum()
+}
+
+/// Euclidean distance of two plane points.
+pub(crate) fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Centred moving average over `2 * half + 1` points, the window shrunk symmetrically at the
+/// ends (so the first and last points are kept); (len,).
+pub fn moving_average(path: &[[f64; 2]], half: usize) -> Vec<[f64; 2]> {
+    let n = path.len();
+    let mut prefix = Vec::with_capacity(n + 1);
+    prefix.push([0.0, 0.0]);
+    for p in path {
+        let last: [f64; 2] = prefix[prefix.len() - 1];
+        prefix.push([last[0] + p[0], last[1] + p[1]]);
+    }
+    (0..n)
+        .map(|i| {
+            let reach = half.min(i).min(n - 1 - i);
+            let (start, end) = (i - reach, i + reach + 1);
+            let count = (end - start) as f64;
+            [
+                (prefix[end][0] - prefix[start][0]) / count,
+                (prefix[end][1] - prefix[start][1]) / count,
+            ]
+        })
+        .collect()
+}
+
+/// How fast a root path travels, measured on its low-pass version (a centred moving average of
+/// [`TRAVEL_SMOOTH_SECS`], which removes the sway of the steps).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Travel {
+    /// Straight-line distance from the first to the last point over the duration, body heights
+    /// per second.
+    pub net_speed: f64,
+    /// Length of the low-pass path over the duration, body heights per second.
+    pub path_speed: f64,
+    /// Unit direction of the net displacement on the floor plane (`[0, 0]` when there is none).
+    pub direction: [f64; 2],
+}
+
+/// Window of the low-pass root path that travel is measured on, seconds.
+pub const TRAVEL_SMOOTH_SECS: f64 = 1.0;
+
+/// Half-width in frames of a centred window of `secs` seconds.
+pub(crate) fn half_window(secs: f64, frame_time_secs: f64) -> usize {
+    let half = 0.5 * secs / frame_time_secs;
+    if half.is_finite() && half > 0.0 { half.round() as usize } else { 0 }
+}
+
+/// The travel of a planar root path (file units) sampled every `frame_time_secs`; all zero for
+/// fewer than 2 points.
+pub fn travel(path: &[[f64; 2]], frame_time_secs: f64, body_height: f64) -> Travel {
+    let smooth = moving_average(path, half_window(TRAVEL_SMOOTH_SECS, frame_time_secs));
+    travel_of_smooth(&smooth, frame_time_secs, body_height)
+}
+
+/// [`travel`] of an already low-passed path.
+pub(crate) fn travel_of_smooth(
+    smooth: &[[f64; 2]],
+    frame_time_secs: f64,
+    body_height: f64,
+) -> Travel {
+    let zero = Travel { net_speed: 0.0, path_speed: 0.0, direction: [0.0, 0.0] };
+    let (Some(first), Some(last)) = (smooth.first(), smooth.last()) else { return zero };
+    let duration = (smooth.len() - 1) as f64 * frame_time_secs;
+    if duration <= 0.0 {
+        return zero;
+    }
+    let net = distance(*first, *last);
+    let direction = if net > 0.0 {
+        [(last[0] - first[0]) / net, (last[1] - first[1]) / net]
+    } else {
+        [0.0, 0.0]
+    };
+    let scale = duration * body_height;
+    Travel { net_speed: net / scale, path_speed: path_length(smooth) / scale, direction }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moving_average_keeps_lines_and_ends() {
+        let line: Vec<[f64; 2]> = (0..20).map(|i| [i as f64, 2.0 * i as f64]).collect();
+        let smooth = moving_average(&line, 4);
+        for (a, b) in line.iter().zip(&smooth) {
+            assert!(distance(*a, *b) < 1e-12);
+        }
+        assert!(moving_average(&[], 3).is_empty());
+    }
+
+    #[test]
+    fn travel_of_a_straight_line() {
+        // 1 unit per frame at 10 fps on a body 2 tall: 5 body heights per second.
+        let line: Vec<[f64; 2]> = (0..50).map(|i| [0.0, i as f64]).collect();
+        let t = travel(&line, 0.1, 2.0);
+        assert!((t.net_speed - 5.0).abs() < 1e-12 && (t.path_speed - 5.0).abs() < 1e-12);
+        assert_eq!(t.direction, [0.0, 1.0]);
+        assert_eq!(travel(&line[..1], 0.1, 2.0).net_speed, 0.0);
+    }
+}

@@ -1,0 +1,388 @@
+//! Clean-up on the demo motion and distortions of it (foot sliding, slow drift, slowed travel),
+//! on legged rigs without a humanoid chain, and on degenerate input.
+
+use std::sync::Arc;
+
+use mosum_features::{BodyConfig, BodyFrame, ContactConfig, Contacts, FootJoints, FootSelection};
+use mosum_motion::demo::{DemoConfig, demo};
+use mosum_motion::{DQuat, DVec3, Joint, Motion, Skeleton};
+
+use super::*;
+
+/// A source and what the clean-up needs about it.
+struct Setup {
+    motion: Motion,
+    body: BodyFrame,
+    feet: FootJoints,
+    contacts: Contacts,
+    stats: SourceStats,
+}
+
+impl Setup {
+    fn new(motion: Motion) -> Setup {
+        let body = BodyFrame::detect(&motion, &BodyConfig::default()).unwrap();
+        let feet = FootJoints::detect(&motion, &FootSelection::Auto).unwrap();
+        let contacts = Contacts::compute(&motion, &body, &feet, &ContactConfig::default()).unwrap();
+        let stats = SourceStats::measure(&motion, &body, &feet, &contacts);
+        Setup { motion, body, feet, contacts, stats }
+    }
+
+    /// The demo with its ground-truth contacts (the detected labels mark 98% of its frames as
+    /// contacts, its steps being slow): a toe touches when its foot is planted, an ankle when
+    /// its foot is planted and the heel is down (within 0.5 cm of its 8 cm flat height).
+    fn demo() -> Setup {
+        let demo = demo(&DemoConfig::default());
+        let mut setup = Setup::new(demo.motion);
+        let positions = JointPositions::compute(&setup.motion);
+        let skeleton = setup.motion.skeleton();
+        let mut labels = Vec::new();
+        for (frame, planted) in demo.labels.contacts.iter().enumerate() {
+            for foot in &setup.feet.joints {
+                let name = &skeleton.joint(foot.joint).name;
+                let side = usize::from(name.starts_with("Right"));
+                let heel_down = setup.body.height(positions.at(frame, foot.joint)) < 8.5;
+                labels.push(planted[side] && (name.ends_with("Toe") || heel_down));
+            }
+        }
+        let num_frames = setup.motion.num_frames();
+        setup.contacts =
+            Contacts::from_labels(num_frames, setup.feet.joints.len(), labels).unwrap();
+        setup.stats =
+            SourceStats::measure(&setup.motion, &setup.body, &setup.feet, &setup.contacts);
+        setup
+    }
+
+    fn clean(&self, result: &mut Motion, config: &CleanupConfig) -> CleanupReport {
+        clean_up(result, &self.contacts, &self.body, &self.feet, &self.stats, config).unwrap()
+    }
+
+    /// Every foot joint's height is at least its source floor.
+    fn assert_above_floor(&self, motion: &Motion) {
+        let positions = JointPositions::compute(motion);
+        for frame in 0..motion.num_frames() {
+            for (foot, floor) in self.feet.joints.iter().zip(&self.stats.foot_floors) {
+                let height = self.body.height(positions.at(frame, foot.joint));
+                assert!(height >= floor - 1e-9 * self.body.body_height, "frame {frame}");
+            }
+        }
+    }
+}
+
+/// The motion with `offset(frame)` added to the root position.
+fn shift_root(motion: &Motion, offset: impl Fn(usize) -> DVec3) -> Motion {
+    let mut out = motion.clone();
+    for frame in 0..motion.num_frames() {
+        out.set_root_position(frame, motion.root_position(frame) + offset(frame));
+    }
+    out
+}
+
+/// A root wobble (planar, 0.03 body heights, 0.7 s period) and a 0.08 rad sway of the left
+/// thigh: the feet slide during contacts.
+fn with_sliding(setup: &Setup) -> Motion {
+    let height = setup.body.body_height;
+    let fps = setup.motion.fps();
+    let mut out = shift_root(&setup.motion, |frame| {
+        let phase = std::f64::consts::TAU * frame as f64 / (0.7 * fps);
+        DVec3::new(phase.sin(), 0.0, phase.cos()) * 0.03 * height
+    });
+    let thigh = setup.motion.skeleton().find("LeftUpLeg").unwrap();
+    for frame in 0..out.num_frames() {
+        let angle = 0.08 * (frame as f64 * 0.21).sin();
+        let rotation = DQuat::from_rotation_x(angle) * out.rotation(frame, thigh);
+        out.set_rotation(frame, thigh, rotation);
+    }
+    out
+}
+
+#[test]
+fn demo_is_an_in_place_motion_with_four_feet() {
+    let setup = Setup::demo();
+    assert_eq!(setup.stats.kind, MotionKind::InPlace);
+    assert_eq!(setup.feet.joints.len(), 4);
+    let (legs, skipped) = feet::legs(setup.motion.skeleton(), &setup.feet);
+    assert_eq!((legs.len(), skipped), (2, 0));
+    // An unchanged source is left (nearly) unchanged.
+    let mut same = setup.motion.clone();
+    let report = setup.clean(&mut same, &CleanupConfig::default());
+    assert_eq!(report.frames_translated, 0);
+    assert!(report.root_drift_after.unwrap() <= 1.0 + 1e-12);
+}
+
+/// Issue: sliding comes down to within 1.1x of the source's, jumps are not increased, no foot
+/// ends below its floor.
+#[test]
+fn pinning_removes_added_foot_sliding() {
+    let setup = Setup::demo();
+    let source_sliding = setup.stats.foot_sliding.unwrap();
+    let mut result = with_sliding(&setup);
+    let report = setup.clean(&mut result, &CleanupConfig::default());
+    let before = report.foot_sliding_before.unwrap();
+    let after = report.foot_sliding_after.unwrap();
+    assert!(before > 3.0 * source_sliding + 0.01, "{before} vs source {source_sliding}");
+    assert!(after <= 1.1 * source_sliding + 1e-6, "{after} vs source {source_sliding}");
+    assert!(report.contact_runs_pinned > 10, "{report:?}");
+    assert!(
+        report.largest_jump_after <= report.largest_jump_before.max(setup.stats.largest_jump),
+        "{report:?}"
+    );
+    // The wobble adds speed to every joint; the clean-up brings it closer to the source's.
+    let (speed_before, speed_after) =
+        (report.mean_speed_ratio_before.unwrap(), report.mean_speed_ratio_after.unwrap());
+    assert!((speed_after - 1.0).abs() <= (speed_before - 1.0).abs(), "{report:?}");
+    setup.assert_above_floor(&result);
+}
+
+/// Issue: a pinned joint stands still (to 1e-6 body heights) inside each contact run, unless
+/// out of reach.
+#[test]
+fn pinned_ankles_are_constant_within_runs() {
+    let setup = Setup::demo();
+    let mut result = with_sliding(&setup);
+    let report = setup.clean(&mut result, &CleanupConfig::default());
+    let positions = JointPositions::compute(&result);
+    let height = setup.body.body_height;
+    let (mut worst_ankle, mut worst_toe, mut moved, mut steps) = (0.0f64, 0.0f64, [0, 0], 0);
+    for (foot, joint) in setup.feet.joints.iter().enumerate() {
+        let is_toe = setup.motion.skeleton().joint(joint.joint).name.contains("Toe");
+        for frame in 1..result.num_frames() {
+            if setup.contacts.get(frame - 1, foot) && setup.contacts.get(frame, foot) {
+                let step = (positions.at(frame, joint.joint)
+                    - positions.at(frame - 1, joint.joint))
+                .length()
+                    / height;
+                steps += 1;
+                let worst = if is_toe { &mut worst_toe } else { &mut worst_ankle };
+                let limit = if is_toe { 2e-3 } else { 1e-6 };
+                moved[usize::from(is_toe)] += usize::from(step > limit);
+                *worst = worst.max(step);
+            }
+        }
+    }
+    // A joint may move inside its run only where the target is out of reach (the demo's jump
+    // takes off from contacts that the labels stretch), and, by a consistency error of the two
+    // means, where the toe's run starts or ends inside the ankle's.
+    for (moved, worst) in moved.into_iter().zip([worst_ankle, worst_toe]) {
+        assert!(moved <= report.unreached + 2, "{moved} of {steps} steps moved (up to {worst})");
+        assert!(worst < 0.01, "moved {worst} body heights in one frame");
+    }
+}
+
+/// Issue: a slow drift of 3 body heights over the clip is taken out: drift within 1.2x of the
+/// source's range.
+#[test]
+fn in_place_control_removes_a_slow_drift() {
+    let setup = Setup::demo();
+    let height = setup.body.body_height;
+    let last = (setup.motion.num_frames() - 1) as f64;
+    let mut result =
+        shift_root(&setup.motion, |frame| DVec3::new(3.0 * height * frame as f64 / last, 0.0, 0.0));
+    let report = setup.clean(&mut result, &CleanupConfig::default());
+    assert_eq!(report.translation, TranslationMode::InPlace);
+    let (before, after) = (report.root_drift_before.unwrap(), report.root_drift_after.unwrap());
+    assert!(before > 3.0, "{before}");
+    assert!(after <= 1.2, "{after}");
+    let speed = report.mean_speed_ratio_after.unwrap();
+    assert!((0.9..=1.1).contains(&speed), "{speed}");
+    assert!(report.largest_jump_after <= report.largest_jump_before.max(setup.stats.largest_jump));
+    let sliding = report.foot_sliding_after.unwrap();
+    assert!(sliding <= 1.1 * setup.stats.foot_sliding.unwrap() + 1e-6, "{sliding}");
+    setup.assert_above_floor(&result);
+}
+
+/// The demo walking forward at `speed` body heights per second.
+fn walking(setup: &Setup, speed: f64) -> Motion {
+    let step = speed * setup.body.body_height * setup.motion.frame_time_secs();
+    shift_root(&setup.motion, |frame| DVec3::new(0.0, 0.0, step * frame as f64))
+}
+
+fn assert_travel_matches(travel: Travel, want: Travel) {
+    let net = travel.net_speed / want.net_speed;
+    let path = travel.path_speed / want.path_speed;
+    assert!((0.95..=1.05).contains(&net), "net speed ratio {net}");
+    assert!((0.95..=1.05).contains(&path), "path speed ratio {path}");
+}
+
+/// Issue: locomotion slowed or sped up in travel gets the source's travel per second back
+/// within 5%.
+#[test]
+fn locomotion_control_restores_travel_per_second() {
+    let demo = Setup::demo();
+    let source = Setup::new(walking(&demo, 0.4));
+    assert_eq!(source.stats.kind, MotionKind::Locomotion);
+    let want = source.stats.travel;
+    // Slowed to half the forward speed.
+    let mut slowed = walking(&demo, 0.2);
+    let report = source.clean(&mut slowed, &CleanupConfig::default());
+    assert_eq!(report.translation, TranslationMode::Locomotion);
+    assert!(report.travel_before.net_speed < 0.6 * want.net_speed);
+    assert_travel_matches(report.travel_after, want);
+    // Every other frame: twice the travel per second.
+    let frames: Vec<usize> = (0..source.motion.num_frames()).step_by(2).collect();
+    let mut fast = source.motion.select_frames(&frames);
+    let labels: Vec<bool> =
+        frames.iter().flat_map(|&f| source.contacts.frame(f).to_vec()).collect();
+    let contacts = Contacts::from_labels(frames.len(), source.feet.joints.len(), labels).unwrap();
+    let report = clean_up(
+        &mut fast,
+        &contacts,
+        &source.body,
+        &source.feet,
+        &source.stats,
+        &CleanupConfig::default(),
+    )
+    .unwrap();
+    assert!(report.travel_before.net_speed > 1.8 * want.net_speed);
+    assert_travel_matches(report.travel_after, want);
+}
+
+#[test]
+fn translation_off_leaves_the_root_alone() {
+    let setup = Setup::demo();
+    let mut result = shift_root(&setup.motion, |frame| DVec3::X * frame as f64);
+    let config = CleanupConfig { translation: TranslationMode::Off, ..CleanupConfig::default() };
+    let report = setup.clean(&mut result, &config);
+    assert_eq!((report.translation, report.frames_translated), (TranslationMode::Off, 0));
+}
+
+/// Issue: no foot below the source's floor after; the root lowered into the floor for a while
+/// is fixed by bending the legs.
+#[test]
+fn feet_pushed_into_the_floor_come_back_up() {
+    let setup = Setup::demo();
+    let height = setup.body.body_height;
+    let mut result = shift_root(&setup.motion, |frame| {
+        let dip = if (200..260).contains(&frame) { 0.04 } else { 0.0 };
+        DVec3::new(0.0, -dip * height, 0.0)
+    });
+    let config = CleanupConfig { pin_feet: false, ..CleanupConfig::default() };
+    let report = setup.clean(&mut result, &config);
+    setup.assert_above_floor(&result);
+    assert_eq!(report.frames_lifted, 0, "the legs can bend: no lift needed");
+}
+
+fn joint(name: &str, parent: Option<usize>, offset: DVec3) -> Joint {
+    Joint { name: name.into(), parent, offset, end_site: None, has_translation: parent.is_none() }
+}
+
+/// A body with `legs` three-joint legs around it, plus one foot straight under the root.
+fn legged(legs: usize) -> Arc<Skeleton> {
+    let mut joints = vec![joint("Body", None, DVec3::ZERO)];
+    for leg in 0..legs {
+        let angle = std::f64::consts::TAU * leg as f64 / legs as f64;
+        let out = DVec3::new(angle.cos(), 0.0, angle.sin());
+        let hip = joints.len();
+        joints.push(joint(&format!("Hip{leg}"), Some(0), out * 10.0));
+        joints.push(joint(&format!("Knee{leg}"), Some(hip), out * 20.0 + DVec3::Y * 5.0));
+        joints.push(joint(&format!("Foot{leg}"), Some(hip + 1), out * 5.0 - DVec3::Y * 30.0));
+    }
+    joints.push(joint("PegFoot", Some(0), DVec3::new(0.0, -25.0, 0.0)));
+    Arc::new(Skeleton::new(joints).unwrap())
+}
+
+/// Quadruped and crab rigs: every foot with a chain is pinned, the one hanging off the root is
+/// skipped and counted; sliding goes down.
+#[test]
+fn pins_every_leg_of_quadruped_and_crab_rigs() {
+    for legs in [4, 8] {
+        let skeleton = legged(legs);
+        let rest = Motion::rest(skeleton, 1.0 / 30.0, 90);
+        let source = rest.from_fn(90, |_, rotations, translations| {
+            rotations.fill(DQuat::IDENTITY);
+            translations[0] = DVec3::new(0.0, 30.0, 0.0);
+        });
+        let source = source.unwrap();
+        let body =
+            BodyFrame { up: mosum_features::UpAxis::Y, body_height: 40.0, floor_height: 0.0 };
+        let feet = FootJoints::detect(&source, &FootSelection::Auto).unwrap();
+        assert_eq!(feet.joints.len(), legs + 1);
+        let contacts = Contacts::from_labels(90, legs + 1, vec![true; 90 * (legs + 1)]).unwrap();
+        let stats = SourceStats::measure(&source, &body, &feet, &contacts);
+        let mut result =
+            shift_root(&source, |f| DVec3::new((f as f64 * 0.3).sin() * 2.0, 0.0, 0.0));
+        let config =
+            CleanupConfig { translation: TranslationMode::Off, ..CleanupConfig::default() };
+        let report = clean_up(&mut result, &contacts, &body, &feet, &stats, &config).unwrap();
+        assert_eq!((report.feet_skipped, report.contact_runs_pinned), (1, legs), "{legs} legs");
+        // The peg foot keeps sliding with the body; the others stand: 1 of legs + 1 slides.
+        let before = report.foot_sliding_before.unwrap();
+        let after = report.foot_sliding_after.unwrap();
+        assert!(after < before / (legs as f64) * 1.01, "{legs} legs: {before} -> {after}");
+    }
+}
+
+/// Issue: no NaN on 0 and 1 frames, no feet, zero-length bones.
+#[test]
+fn degenerate_inputs_give_finite_results() {
+    let setup = Setup::demo();
+    for frames in [Vec::new(), vec![0], vec![5, 5, 5]] {
+        let mut result = setup.motion.select_frames(&frames);
+        let labels = vec![true; frames.len() * setup.feet.joints.len()];
+        let contacts =
+            Contacts::from_labels(frames.len(), setup.feet.joints.len(), labels).unwrap();
+        let report = clean_up(
+            &mut result,
+            &contacts,
+            &setup.body,
+            &setup.feet,
+            &setup.stats,
+            &CleanupConfig::default(),
+        )
+        .unwrap();
+        assert!(result.rotations().iter().all(|q| q.is_finite()), "{frames:?}");
+        assert!(result.translations().iter().all(|t| t.is_finite()), "{frames:?}");
+        assert!(report.largest_jump_after.is_finite());
+    }
+    // No feet at all.
+    let no_feet = FootJoints { joints: Vec::new(), method: mosum_features::FootMethod::NotFound };
+    let contacts = Contacts::from_labels(setup.motion.num_frames(), 0, Vec::new()).unwrap();
+    let stats = SourceStats::measure(&setup.motion, &setup.body, &no_feet, &contacts);
+    let mut result = setup.motion.clone();
+    let report =
+        clean_up(&mut result, &contacts, &setup.body, &no_feet, &stats, &CleanupConfig::default())
+            .unwrap();
+    assert_eq!((report.contact_runs_pinned, report.foot_sliding_after), (0, None));
+    // Zero-length bones: every joint at the root.
+    let skeleton = Arc::new(
+        Skeleton::new(vec![
+            joint("Hips", None, DVec3::ZERO),
+            joint("LeftUpLeg", Some(0), DVec3::ZERO),
+            joint("LeftLeg", Some(1), DVec3::ZERO),
+            joint("LeftFoot", Some(2), DVec3::ZERO),
+        ])
+        .unwrap(),
+    );
+    let motion = Motion::rest(skeleton, 1.0 / 30.0, 20);
+    let motion = shift_root(&motion, |f| DVec3::new(f as f64, 0.0, 0.0));
+    let zero = Setup::new(motion.clone());
+    let mut result = shift_root(&motion, |f| DVec3::new(0.0, -(f as f64), 0.0));
+    zero.clean(&mut result, &CleanupConfig::default());
+    assert!(result.rotations().iter().all(|q| q.is_finite()));
+    assert!(result.translations().iter().all(|t| t.is_finite()));
+}
+
+#[test]
+fn rejects_mismatched_contacts() {
+    let setup = Setup::demo();
+    let mut result = setup.motion.select_frames(&[0, 1, 2]);
+    let error = clean_up(
+        &mut result,
+        &setup.contacts,
+        &setup.body,
+        &setup.feet,
+        &setup.stats,
+        &CleanupConfig::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(error, CleanupError::Shape { what: "contact frames", expected: 3, .. }));
+}
+
+#[test]
+fn report_serializes() {
+    let setup = Setup::demo();
+    let mut result = with_sliding(&setup);
+    let report = setup.clean(&mut result, &CleanupConfig::default());
+    let json = serde_json::to_value(&report).unwrap();
+    assert_eq!(json["translation"], "in_place");
+    assert!(json["foot_sliding_ratio_after"].is_number());
+}

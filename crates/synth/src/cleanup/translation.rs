@@ -1,0 +1,157 @@
+//! Translation control of the root's planar path: kept inside the source's range for motions
+//! that stay in place, matched to the source's travel per second for locomotion; every
+//! correction is smooth (spread over the path), never a jump.
+//!
+//! In place: the slow trend of the path (moving average over [`TREND_SECS`]) is projected onto
+//! the disk of the source's trend range around the source's mean root position; the offset
+//! (smoothed once more) is added to the whole path, which removes a slow drift and leaves the
+//! faster motion alone. Then a soft radial clamp (identity up to the source's furthest distance
+//! `R`, then `R + m tanh((r - R) / m)` with `m = 0.1 R`, C1) keeps every frame within 1.1 `R`.
+//!
+//! Locomotion: the path is split into its low-pass part (moving average over
+//! [`TRAVEL_SMOOTH_SECS`]) and the sway of the steps. The low-pass part is scaled about its
+//! start so that its length per second matches the source's path speed, then a linear ramp
+//! along the net direction (the loop-closure style correction: the end error spread evenly over
+//! the frames) makes the net speed match; a few rounds of both converge. The sway is added back.
+//!
+//! The feet are pinned afterwards, so the sliding that moving the root introduces is removed by
+//! the IK.
+
+use mosum_features::BodyFrame;
+use mosum_motion::Motion;
+
+use super::measure::{
+    TRAVEL_SMOOTH_SECS, distance, half_window, moving_average, path_length, root_path,
+};
+use super::stats::{SourceStats, TREND_SECS};
+
+/// Share of the source's furthest root distance used as the soft margin of the in-place clamp.
+const SOFT_MARGIN: f64 = 0.1;
+/// Rounds of scale-then-ramp in the locomotion correction.
+const LOCOMOTION_ROUNDS: usize = 8;
+/// Bounds of the locomotion path scale (a result 5 times too slow or fast is not rescued).
+const SCALE_RANGE: (f64, f64) = (0.2, 5.0);
+
+/// Keeps `motion`'s root inside the source's range; returns the number of frames changed.
+pub(crate) fn in_place(motion: &mut Motion, body: &BodyFrame, source: &SourceStats) -> usize {
+    let path = root_path(motion, body);
+    if path.is_empty() {
+        return 0;
+    }
+    let range = &source.root_range;
+    let center = range.mean;
+    let half = half_window(TREND_SECS, motion.frame_time_secs());
+    let trend = moving_average(&path, half);
+    let offsets: Vec<[f64; 2]> = trend
+        .iter()
+        .map(|&t| {
+            let p = project_to_disk(t, center, range.trend_max_distance);
+            [p[0] - t[0], p[1] - t[1]]
+        })
+        .collect();
+    let offsets = moving_average(&offsets, half);
+    let radius = range.max_distance.max(1e-6 * body.body_height);
+    let margin = SOFT_MARGIN * radius;
+    let corrected: Vec<[f64; 2]> = path
+        .iter()
+        .zip(&offsets)
+        .map(|(p, o)| {
+            let shifted = [p[0] + o[0], p[1] + o[1]];
+            soft_clamp(shifted, center, radius, margin)
+        })
+        .collect();
+    write_path(motion, body, &path, &corrected)
+}
+
+/// Matches `motion`'s root travel per second to the source's; returns the frames changed.
+pub(crate) fn locomotion(motion: &mut Motion, body: &BodyFrame, source: &SourceStats) -> usize {
+    let path = root_path(motion, body);
+    let n = path.len();
+    if n < 2 {
+        return 0;
+    }
+    let duration = (n - 1) as f64 * motion.frame_time_secs();
+    let scale = duration * body.body_height;
+    let want_length = source.travel.path_speed * scale;
+    let want_net = source.travel.net_speed * scale;
+    let tiny = 1e-9 * body.body_height;
+    let mut smooth =
+        moving_average(&path, half_window(TRAVEL_SMOOTH_SECS, motion.frame_time_secs()));
+    let sway: Vec<[f64; 2]> =
+        path.iter().zip(&smooth).map(|(p, s)| [p[0] - s[0], p[1] - s[1]]).collect();
+    for _ in 0..LOCOMOTION_ROUNDS {
+        let length = path_length(&smooth);
+        if length < tiny {
+            break;
+        }
+        let factor = (want_length / length).clamp(SCALE_RANGE.0, SCALE_RANGE.1);
+        let start = smooth[0];
+        for p in &mut smooth {
+            *p = [start[0] + factor * (p[0] - start[0]), start[1] + factor * (p[1] - start[1])];
+        }
+        let end = smooth[n - 1];
+        let net = distance(start, end);
+        if net < tiny {
+            break;
+        }
+        let direction = [(end[0] - start[0]) / net, (end[1] - start[1]) / net];
+        let missing = want_net - net;
+        for (i, p) in smooth.iter_mut().enumerate() {
+            let share = missing * i as f64 / (n - 1) as f64;
+            *p = [p[0] + share * direction[0], p[1] + share * direction[1]];
+        }
+    }
+    let corrected: Vec<[f64; 2]> =
+        smooth.iter().zip(&sway).map(|(s, w)| [s[0] + w[0], s[1] + w[1]]).collect();
+    write_path(motion, body, &path, &corrected)
+}
+
+/// The nearest point to `p` in the disk of `radius` about `center`.
+fn project_to_disk(p: [f64; 2], center: [f64; 2], radius: f64) -> [f64; 2] {
+    let r = distance(p, center);
+    if r <= radius || r == 0.0 {
+        return p;
+    }
+    let k = radius / r;
+    [center[0] + k * (p[0] - center[0]), center[1] + k * (p[1] - center[1])]
+}
+
+/// `p` with its distance `r` from `center` mapped to `radius + margin tanh((r - radius) /
+/// margin)` beyond `radius` (unchanged inside).
+fn soft_clamp(p: [f64; 2], center: [f64; 2], radius: f64, margin: f64) -> [f64; 2] {
+    let r = distance(p, center);
+    if r <= radius || margin <= 0.0 {
+        return p;
+    }
+    let k = (radius + margin * ((r - radius) / margin).tanh()) / r;
+    [center[0] + k * (p[0] - center[0]), center[1] + k * (p[1] - center[1])]
+}
+
+/// Writes a corrected planar path into the root translation (height along up kept); returns the
+/// number of frames that moved by more than 1e-9 body heights.
+fn write_path(motion: &mut Motion, body: &BodyFrame, old: &[[f64; 2]], new: &[[f64; 2]]) -> usize {
+    let mut changed = 0;
+    for (frame, (o, p)) in old.iter().zip(new).enumerate() {
+        if distance(*o, *p) <= 1e-9 * body.body_height || !(p[0].is_finite() && p[1].is_finite()) {
+            continue;
+        }
+        let root = motion.root_position(frame);
+        motion.set_root_position(frame, body.point(*p, body.height(root)));
+        changed += 1;
+    }
+    changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn soft_clamp_is_identity_inside_and_bounded_outside() {
+        let c = [1.0, 2.0];
+        assert_eq!(soft_clamp([1.5, 2.0], c, 1.0, 0.1), [1.5, 2.0]);
+        let far = soft_clamp([101.0, 2.0], c, 1.0, 0.1);
+        assert!(far[0] < 2.1 + 1e-12 && far[0] > 2.09 && far[1] == 2.0);
+        assert_eq!(project_to_disk([4.0, 2.0], c, 1.0), [2.0, 2.0]);
+    }
+}

@@ -1,0 +1,206 @@
+//! Settings of the exact-length planner (section 5 of docs/algorithms.md): transition window,
+//! cut-point threshold, run lengths, speed slack, replay caps, blend lengths and cost weights.
+//!
+//! Durations are in seconds and turned into frames at the motion's own rate, so the defaults
+//! give the published values at 30 fps (window k = 10 frames, runs of at least 15 frames,
+//! blends of 10..30 frames).
+
+use serde::{Deserialize, Serialize};
+
+/// Weights of the terms that the summary DP and the loop selection add up. Transition costs
+/// enter divided by the cut threshold (the `cost_percentile` value), so 1 means "a cut as good
+/// as the threshold".
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlanWeights {
+    /// Weight of the normalized transition cost of a cut.
+    pub transition: f64,
+    /// Fixed cost of every cut (fewer seams are better).
+    pub seam: f64,
+    /// Cost per skipped frame of uniqueness 1 (the score is rescaled to 0..1 first).
+    pub uniqueness: f64,
+    /// Cost of one skip, times the skipped duration in seconds squared: spreads the cuts over
+    /// the clip instead of removing one long stretch.
+    pub skip_secs_squared: f64,
+    /// Cost of a cut per squared body height that the root's floor position differs between
+    /// the frame after the cut's start and its landing frame (the drift a seam introduces).
+    pub stage: f64,
+    /// Summaries: cost per played common frame of (joint speed / mean joint speed - 1), so the
+    /// padding is calm common material rather than the most energetic.
+    pub calm: f64,
+    /// Cost per frame of speed slack used (|played source frames - output frames|).
+    pub slack: f64,
+}
+
+impl Default for PlanWeights {
+    fn default() -> Self {
+        PlanWeights {
+            transition: 1.0,
+            seam: 2.0,
+            uniqueness: 1.0,
+            skip_secs_squared: 0.1,
+            stage: 10.0,
+            calm: 0.05,
+            slack: 0.1,
+        }
+    }
+}
+
+/// Settings of [`crate::plan::plan`] and [`crate::plan::render`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlanConfig {
+    /// Transition window k in seconds (Kovar et al.: k = fps / 3, i.e. 1/3 s).
+    pub window_secs: f64,
+    /// Good cut points are local minima of the cost below this percentile (0..=100) of all
+    /// off-diagonal costs.
+    pub cost_percentile: f64,
+    /// Every played run, and every loop, lasts at least this long, seconds.
+    pub min_run_secs: f64,
+    /// Largest relative speed change of common stretches used to land on the exact length
+    /// (0.05: speeds within 0.95..=1.05). Unique stretches always play at speed 1.
+    pub max_speed_slack: f64,
+    /// Expansions: how often one loop may be replayed. Raised automatically (and reported) when
+    /// the target cannot be reached otherwise, e.g. for 10x.
+    pub max_replays: usize,
+    /// Shortest blend across a seam, seconds.
+    pub blend_min_secs: f64,
+    /// Longest blend across a seam, seconds.
+    pub blend_max_secs: f64,
+    /// Blend length rule: a seam whose windows differ by an RMS distance of d body heights is
+    /// blended over d / this many seconds (clamped to the min and max). Body heights per second.
+    pub blend_mismatch_per_sec: f64,
+    /// Width (Gaussian sigma, seconds) of the low-pass drift correction of the rendered root
+    /// path; 0 turns it off. Only applied to in-place clips (see `in_place_range`).
+    pub drift_correction_secs: f64,
+    /// A clip whose root stays within this many body heights of its mean floor position is
+    /// treated as in place: the rendered path is pulled back towards the source's. Clips that
+    /// travel further keep the seams' continuous path (their travel per second).
+    pub in_place_range: f64,
+    /// The all-pairs cost is computed on a grid of at most this many frames (stride 1 below it);
+    /// cut points of longer clips lie on the grid.
+    pub max_cost_frames: usize,
+    /// Largest summary DP table (source frames x output frames) allowed.
+    pub max_dp_cells: usize,
+    /// Cost weights.
+    pub weights: PlanWeights,
+}
+
+impl Default for PlanConfig {
+    fn default() -> Self {
+        PlanConfig {
+            window_secs: 1.0 / 3.0,
+            cost_percentile: 15.0,
+            min_run_secs: 0.5,
+            max_speed_slack: 0.05,
+            max_replays: 2,
+            blend_min_secs: 1.0 / 3.0,
+            blend_max_secs: 1.0,
+            blend_mismatch_per_sec: 0.12,
+            drift_correction_secs: 1.0,
+            in_place_range: 1.0,
+            max_cost_frames: 2000,
+            max_dp_cells: 40_000_000,
+            weights: PlanWeights::default(),
+        }
+    }
+}
+
+/// A setting of [`PlanConfig`] out of its range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("plan config: {field} {reason}")]
+pub struct PlanConfigError {
+    /// The setting.
+    pub field: &'static str,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl PlanConfig {
+    /// Checks every range.
+    pub fn validate(&self) -> Result<(), PlanConfigError> {
+        let w = &self.weights;
+        let positive: [(&'static str, f64); 4] = [
+            ("window_secs", self.window_secs),
+            ("min_run_secs", self.min_run_secs),
+            ("blend_min_secs", self.blend_min_secs),
+            ("blend_mismatch_per_sec", self.blend_mismatch_per_sec),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(bad(field, format!("must be positive, got {value}")));
+            }
+        }
+        let non_negative: [(&'static str, f64); 10] = [
+            ("drift_correction_secs", self.drift_correction_secs),
+            ("in_place_range", self.in_place_range),
+            ("weights.transition", w.transition),
+            ("weights.seam", w.seam),
+            ("weights.uniqueness", w.uniqueness),
+            ("weights.skip_secs_squared", w.skip_secs_squared),
+            ("weights.stage", w.stage),
+            ("weights.calm", w.calm),
+            ("weights.slack", w.slack),
+            ("blend_max_secs", self.blend_max_secs),
+        ];
+        for (field, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(bad(field, format!("must be finite and >= 0, got {value}")));
+            }
+        }
+        if self.blend_max_secs < self.blend_min_secs {
+            return Err(bad("blend_max_secs", "must be at least blend_min_secs".into()));
+        }
+        if !(0.0..=100.0).contains(&self.cost_percentile) {
+            return Err(bad(
+                "cost_percentile",
+                format!("must lie in 0..=100, got {}", self.cost_percentile),
+            ));
+        }
+        if !(0.0..0.5).contains(&self.max_speed_slack) {
+            return Err(bad(
+                "max_speed_slack",
+                format!("must lie in 0..0.5, got {}", self.max_speed_slack),
+            ));
+        }
+        if self.max_replays == 0 {
+            return Err(bad("max_replays", "must be at least 1".into()));
+        }
+        if self.max_cost_frames < 16 {
+            return Err(bad("max_cost_frames", "must be at least 16".into()));
+        }
+        if self.max_dp_cells == 0 {
+            return Err(bad("max_dp_cells", "must be at least 1".into()));
+        }
+        Ok(())
+    }
+
+    /// The settings in frames at `fps` frames per second.
+    pub(crate) fn frames(&self, fps: f64) -> FrameSettings {
+        let frames = |secs: f64| ((secs * fps).round() as usize).max(1);
+        let blend_min = frames(self.blend_min_secs);
+        FrameSettings {
+            window: frames(self.window_secs),
+            min_run: frames(self.min_run_secs).max(2),
+            blend_min,
+            blend_max: frames(self.blend_max_secs).max(blend_min),
+        }
+    }
+}
+
+/// Durations of [`PlanConfig`] in frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct FrameSettings {
+    /// Transition window k.
+    pub(crate) window: usize,
+    /// Shortest run and loop.
+    pub(crate) min_run: usize,
+    /// Shortest blend.
+    pub(crate) blend_min: usize,
+    /// Longest blend.
+    pub(crate) blend_max: usize,
+}
+
+fn bad(field: &'static str, reason: String) -> PlanConfigError {
+    PlanConfigError { field, reason }
+}

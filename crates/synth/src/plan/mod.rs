@@ -1,0 +1,379 @@
+//! The exact-length planner (section 5 of docs/algorithms.md): a plan of source pieces whose
+//! played lengths sum to exactly N frames, keeping every unique segment intact and played once
+//! and shortening or repeating only common material; then [`render`] plays and blends it.
+//!
+//! - [`cost`]: transition costs and good cut points (Kovar, Gleicher, Pighin, Motion Graphs,
+//!   SIGGRAPH 2002);
+//! - `summarize`: the summary DP over (source frame, output frames so far) with forward jumps
+//!   (cf. Bennett and McMillan, Computational Time-Lapse Video, SIGGRAPH 2007);
+//! - `expand`: loops over common material and how often each plays, a bounded knapsack (video
+//!   textures, Schodl et al., SIGGRAPH 2000);
+//! - `slack`: the at most +-5 % speed change of common stretches that lands exactly on N;
+//! - `blend`: rendering, alignment at the seams and the blend across them;
+//! - [`segments`] and [`user`]: protected segments, `--keep` / `--drop` overrides.
+//!
+//! Units: the planner works in the motion's own frames (the lead passes the same ~30 fps motion
+//! that the analysis saw; every duration in [`PlanConfig`] is in seconds and converted at the
+//! motion's rate). Lengths in costs are in body heights.
+
+mod blend;
+mod config;
+pub mod cost;
+mod expand;
+pub mod segments;
+mod slack;
+mod summarize;
+#[cfg(test)]
+mod tests;
+pub mod user;
+
+use std::ops::Range;
+
+use mosum_features::{BodyFrame, FeatureError};
+use mosum_motion::{Motion, MotionError, world_positions_all};
+use serde::{Deserialize, Serialize};
+
+pub use blend::render;
+pub use config::{PlanConfig, PlanConfigError, PlanWeights};
+pub use cost::{Candidate, TransitionCosts, aligned_distance};
+pub use segments::{SegmentFate, SegmentOrigin, SegmentOutcome};
+pub use user::{UserRange, UserRangeError};
+
+use crate::timemap::TimeMap;
+use config::FrameSettings;
+use cost::PointClouds;
+use segments::Protection;
+
+/// A source range with a uniqueness score (higher = more unique).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScoredRange {
+    /// Source frames.
+    pub range: Range<usize>,
+    /// Score; segments with lower scores are dropped first when the target is too short.
+    pub score: f32,
+}
+
+/// What the planner needs besides the target length.
+#[derive(Clone, Copy, Debug)]
+pub struct PlanInput<'a> {
+    /// The motion, at its own frame rate (the planner counts in its frames).
+    pub motion: &'a Motion,
+    /// Per-frame uniqueness, any scale (rescaled to 0..1 inside); shape (num_frames,), or empty
+    /// for all zero.
+    pub uniqueness: &'a [f32],
+    /// Unique segments that must play intact and once (frames).
+    pub protected: &'a [ScoredRange],
+    /// User `--keep` ranges (frames): protected, never dropped for length.
+    pub keep: &'a [Range<usize>],
+    /// User `--drop` ranges (frames): never played, even inside a unique segment.
+    pub drop: &'a [Range<usize>],
+    /// Up axis and body height of the motion.
+    pub body: &'a BodyFrame,
+}
+
+/// Whether the plan shortens or lengthens the clip.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanKind {
+    /// Order kept, common material cut.
+    Summary,
+    /// The whole clip once in order, common loops replayed.
+    Expansion,
+}
+
+/// One stretch of the output: source frames played at one speed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Piece {
+    /// Source frames it plays from.
+    pub source: Range<usize>,
+    /// Source time (fractional frame) of its first output frame.
+    pub start_time: f64,
+    /// Source frames per output frame: 1 on protected pieces, 1 +- slack on common ones.
+    pub speed: f64,
+    /// Output frames it plays.
+    pub frames: usize,
+    /// Output frame of its first frame.
+    pub output_start: usize,
+    /// Whether it lies in a protected segment.
+    pub protected: bool,
+    /// Output frames at its start blended from the previous piece (0 unless a cut precedes it).
+    pub blend_in_frames: usize,
+}
+
+/// A jump in source time between two consecutive pieces.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cut {
+    /// Output frame where the later piece starts.
+    pub output_frame: usize,
+    /// Last source frame played before the cut.
+    pub from: usize,
+    /// First source frame played after it.
+    pub to: usize,
+    /// Transition cost between frames `from + 1` and `to`, body heights squared.
+    pub cost: f64,
+    /// The cost over the cut threshold (1 = as good as the threshold).
+    pub normalized_cost: f64,
+    /// Output frames blended after the cut.
+    pub blend_frames: usize,
+}
+
+/// Settings that [`render`] takes from the plan, in frames.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RenderSettings {
+    /// Sigma of the low-pass drift correction, output frames (0: off).
+    pub drift_sigma_frames: f64,
+    /// In-place threshold, body heights (see [`PlanConfig::in_place_range`]).
+    pub in_place_range: f64,
+}
+
+/// An exact-length plan.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Plan {
+    /// Summary or expansion.
+    pub kind: PlanKind,
+    /// Frames of the source.
+    pub source_frames: usize,
+    /// Frames of the output; the pieces' `frames` sum to it.
+    pub target_frames: usize,
+    /// The pieces, in output order.
+    pub pieces: Vec<Piece>,
+    /// The cuts, in output order.
+    pub cuts: Vec<Cut>,
+    /// Every protected segment and whether it was kept.
+    pub segments: Vec<SegmentOutcome>,
+    /// Set when the target could not hold every protected segment.
+    pub message: Option<String>,
+    /// Speed of the common pieces (source frames per output frame).
+    pub common_speed: f64,
+    /// Expansions: the replay cap that was used (the config's, or higher for large factors).
+    pub replay_cap: usize,
+    /// The cut threshold, body heights squared.
+    pub cost_threshold: f64,
+    /// Settings for [`render`].
+    pub render: RenderSettings,
+}
+
+impl Plan {
+    /// Source time of every output frame; length exactly `target_frames`. Times are fractional
+    /// where the speed is not 1, and stay within each piece's source range.
+    pub fn time_map(&self) -> TimeMap {
+        let mut times = Vec::with_capacity(self.target_frames);
+        for piece in &self.pieces {
+            let last = piece.source.end.saturating_sub(1) as f64;
+            times.extend(
+                (0..piece.frames).map(|j| (piece.start_time + j as f64 * piece.speed).min(last)),
+            );
+        }
+        TimeMap::new(times)
+    }
+
+    /// Output frames blended across each cut (start of the later piece, blend length).
+    pub fn seams(&self) -> Vec<Range<usize>> {
+        self.cuts.iter().map(|c| c.output_frame..c.output_frame + c.blend_frames).collect()
+    }
+}
+
+/// Why no plan or rendering could be made.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// A setting is out of range.
+    #[error(transparent)]
+    Config(#[from] PlanConfigError),
+    /// An input has the wrong length.
+    #[error("{what}: expected {expected} values, found {found}")]
+    Shape {
+        /// Which input.
+        what: &'static str,
+        /// Length expected.
+        expected: usize,
+        /// Length given.
+        found: usize,
+    },
+    /// The motion is too short to plan (fewer than two runs of the minimum length).
+    #[error("the motion has {frames} frames; planning needs at least {needed}")]
+    TooShort {
+        /// Frames of the motion.
+        frames: usize,
+        /// Frames needed.
+        needed: usize,
+    },
+    /// A `--keep` range overlaps a `--drop` range.
+    #[error("--keep {}-{} overlaps --drop {}-{}", keep.start, keep.end, drop.start, drop.end)]
+    KeepDropOverlap {
+        /// The keep range.
+        keep: Range<usize>,
+        /// The drop range.
+        drop: Range<usize>,
+    },
+    /// No plan of this length exists under the constraints.
+    #[error("no plan of {target} frames: {reason}")]
+    Infeasible {
+        /// Target frames.
+        target: usize,
+        /// Why.
+        reason: String,
+    },
+    /// The summary DP table would be too large.
+    #[error("summary table of {cells} cells exceeds the limit of {limit}")]
+    TooLarge {
+        /// Cells needed.
+        cells: usize,
+        /// `max_dp_cells`.
+        limit: usize,
+    },
+    /// Rendering built an invalid motion.
+    #[error("rendering: {0}")]
+    Motion(#[from] MotionError),
+    /// Foot detection failed while rendering.
+    #[error("rendering: {0}")]
+    Features(#[from] FeatureError),
+}
+
+/// Everything the summary and expansion steps share, per frame (num_frames,).
+pub(crate) struct Context {
+    pub(crate) num_frames: usize,
+    pub(crate) fps: f64,
+    pub(crate) frames: FrameSettings,
+    pub(crate) costs: TransitionCosts,
+    /// Uniqueness rescaled to 0..1.
+    pub(crate) uniqueness: Vec<f64>,
+    /// Root floor position, body heights.
+    pub(crate) stage: Vec<[f64; 2]>,
+    /// Mean joint speed over its clip mean, minus 1.
+    pub(crate) energy: Vec<f64>,
+}
+
+impl Context {
+    fn new(input: &PlanInput<'_>, config: &PlanConfig) -> Result<Context, PlanError> {
+        let motion = input.motion;
+        let num_frames = motion.num_frames();
+        let frames = config.frames(motion.fps());
+        let needed = 2 * frames.min_run;
+        if num_frames < needed {
+            return Err(PlanError::TooShort { frames: num_frames, needed });
+        }
+        if !input.uniqueness.is_empty() && input.uniqueness.len() != num_frames {
+            return Err(PlanError::Shape {
+                what: "uniqueness",
+                expected: num_frames,
+                found: input.uniqueness.len(),
+            });
+        }
+        let world = world_positions_all(motion);
+        let joints = motion.num_joints();
+        let costs = costs_from_world(&world, joints, motion.fps(), input.body, config);
+        let scale = 1.0 / input.body.body_height;
+        let stage =
+            (0..num_frames).map(|f| input.body.plane(motion.root_position(f)).map(|x| x * scale));
+        Ok(Context {
+            num_frames,
+            fps: motion.fps(),
+            frames,
+            costs,
+            uniqueness: rescale(input.uniqueness, num_frames),
+            stage: stage.collect(),
+            energy: energy(&world, joints, num_frames),
+        })
+    }
+
+    /// Squared floor distance, body heights squared, between the root at `a` and at `b`.
+    pub(crate) fn stage_distance(&self, a: usize, b: usize) -> f64 {
+        let (p, q) = (self.stage[a.min(self.num_frames - 1)], self.stage[b]);
+        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
+    }
+}
+
+/// The transition costs of `motion` as [`plan`] computes them: windows of `window_secs`,
+/// threshold at `cost_percentile`, candidates at least one window apart.
+pub fn transition_costs(motion: &Motion, body: &BodyFrame, config: &PlanConfig) -> TransitionCosts {
+    let world = world_positions_all(motion);
+    costs_from_world(&world, motion.num_joints(), motion.fps(), body, config)
+}
+
+fn costs_from_world(
+    world: &[mosum_motion::DVec3],
+    joints: usize,
+    fps: f64,
+    body: &BodyFrame,
+    config: &PlanConfig,
+) -> TransitionCosts {
+    let window = config.frames(fps).window;
+    let clouds = PointClouds::new(world, joints, body);
+    TransitionCosts::compute(
+        &clouds,
+        window,
+        config.max_cost_frames,
+        config.cost_percentile,
+        window,
+    )
+}
+
+/// Scores rescaled to 0..1 (min to max; all zero when constant or empty).
+fn rescale(scores: &[f32], num_frames: usize) -> Vec<f64> {
+    let finite = scores.iter().copied().filter(|s| s.is_finite());
+    let (low, high) =
+        finite.fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), s| (l.min(s), h.max(s)));
+    if scores.is_empty() || high - low <= 0.0 {
+        return vec![0.0; num_frames];
+    }
+    let span = f64::from(high - low);
+    scores.iter().map(|&s| if s.is_finite() { f64::from(s - low) / span } else { 0.0 }).collect()
+}
+
+/// Per frame, mean joint speed over the clip's mean joint speed, minus 1.
+fn energy(world: &[mosum_motion::DVec3], joints: usize, num_frames: usize) -> Vec<f64> {
+    let speed: Vec<f64> = (0..num_frames)
+        .map(|f| {
+            let g = (f + 1).min(num_frames - 1);
+            let h = if g == f { f.saturating_sub(1) } else { f };
+            let (a, b) =
+                (&world[h * joints..(h + 1) * joints], &world[g * joints..(g + 1) * joints]);
+            a.iter().zip(b).map(|(p, q)| (*p - *q).length()).sum::<f64>() / joints.max(1) as f64
+        })
+        .collect();
+    let mean = speed.iter().sum::<f64>() / num_frames.max(1) as f64;
+    speed.iter().map(|s| if mean > 0.0 { s / mean - 1.0 } else { 0.0 }).collect()
+}
+
+/// Plans `target_frames` output frames of `input.motion`: a summary when the target is below
+/// the playable source length, else an expansion.
+pub fn plan(
+    input: &PlanInput<'_>,
+    target_frames: usize,
+    config: &PlanConfig,
+) -> Result<Plan, PlanError> {
+    config.validate()?;
+    if target_frames == 0 {
+        return Err(PlanError::Infeasible { target: 0, reason: "the target is empty".into() });
+    }
+    let context = Context::new(input, config)?;
+    let mut protection =
+        Protection::new(context.num_frames, input.protected, input.keep, input.drop)?;
+    let playable = protection.user_drop.iter().filter(|d| !**d).count();
+    let (kind, route, replay_cap) = if target_frames < playable {
+        let route =
+            summarize::summarize_dropping(&context, &mut protection, target_frames, config)?;
+        (PlanKind::Summary, route, 0)
+    } else {
+        let (route, cap) = expand::expand(&context, &protection, target_frames, config)?;
+        (PlanKind::Expansion, route, cap)
+    };
+    let protected = protection.protected_mask();
+    let built = slack::build(&context, &route, &protected, target_frames, config)?;
+    Ok(Plan {
+        kind,
+        source_frames: context.num_frames,
+        target_frames,
+        pieces: built.pieces,
+        cuts: built.cuts,
+        message: protection.message(target_frames),
+        segments: protection.segments,
+        common_speed: built.common_speed,
+        replay_cap,
+        cost_threshold: f64::from(context.costs.threshold()),
+        render: RenderSettings {
+            drift_sigma_frames: config.drift_correction_secs * context.fps,
+            in_place_range: config.in_place_range,
+        },
+    })
+}

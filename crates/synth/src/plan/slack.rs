@@ -1,0 +1,127 @@
+//! From a route (source runs in output order) to pieces of exactly N output frames: runs split
+//! where protection changes, protected pieces at speed 1, common pieces sharing one speed within
+//! the slack (at most +-5 % by default, below what viewers notice), and a blend length per cut
+//! chosen from the mismatch of its windows.
+//!
+//! The common pieces are sampled as one timeline: with `c` common source frames and `m` common
+//! output frames, output sample k sits at `k * c / m` along the concatenated common pieces
+//! (exact integer arithmetic), so their frame counts sum to exactly m and every sample lies
+//! inside its piece.
+
+use std::ops::Range;
+
+use super::config::PlanConfig;
+use super::{Context, Cut, Piece, PlanError};
+
+/// The pieces, cuts and common speed of a plan.
+pub(crate) struct Built {
+    pub(crate) pieces: Vec<Piece>,
+    pub(crate) cuts: Vec<Cut>,
+    pub(crate) common_speed: f64,
+}
+
+/// A run split where protection changes; `cut` is (last frame before, this frame) after a jump.
+struct Part {
+    source: Range<usize>,
+    protected: bool,
+    cut: Option<(usize, usize)>,
+}
+
+fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
+    let mut parts: Vec<Part> = Vec::new();
+    let mut previous_end: Option<usize> = None;
+    for run in route.iter().filter(|r| !r.is_empty()) {
+        let mut cut = match previous_end {
+            Some(end) if end != run.start => Some((end - 1, run.start)),
+            _ => None,
+        };
+        let mut start = run.start;
+        for f in run.start + 1..=run.end {
+            if f == run.end || protected[f] != protected[start] {
+                parts.push(Part { source: start..f, protected: protected[start], cut: cut.take() });
+                start = f;
+            }
+        }
+        previous_end = Some(run.end);
+    }
+    parts
+}
+
+/// Builds the pieces of `route` for `target` output frames.
+pub(crate) fn build(
+    context: &Context,
+    route: &[Range<usize>],
+    protected: &[bool],
+    target: usize,
+    config: &PlanConfig,
+) -> Result<Built, PlanError> {
+    let parts = split(route, protected);
+    let kept: usize = parts.iter().filter(|p| p.protected).map(|p| p.source.len()).sum();
+    let common_in: usize = parts.iter().filter(|p| !p.protected).map(|p| p.source.len()).sum();
+    let infeasible = |reason: &str| PlanError::Infeasible { target, reason: reason.into() };
+    let common_out =
+        target.checked_sub(kept).ok_or_else(|| infeasible("protected frames exceed it"))?;
+    if (common_out == 0) != (common_in == 0) {
+        return Err(infeasible("no common material to stretch"));
+    }
+    let speed = if common_out == 0 { 1.0 } else { common_in as f64 / common_out as f64 };
+    if (speed - 1.0).abs() > config.max_speed_slack + 1e-9 {
+        return Err(infeasible("the speed change would exceed the slack"));
+    }
+    let (c, m) = (common_in as u128, common_out as u128);
+    let first_sample = |offset: u128| (offset * m).div_ceil(c.max(1));
+    let mut pieces = Vec::with_capacity(parts.len());
+    let mut cuts = Vec::new();
+    let mut pending_cut = None;
+    let (mut output, mut offset) = (0usize, 0u128);
+    for part in parts {
+        pending_cut = part.cut.or(pending_cut);
+        let (frames, start_time, piece_speed) = if part.protected {
+            (part.source.len(), part.source.start as f64, 1.0)
+        } else {
+            let len = part.source.len() as u128;
+            let (k0, k1) = (first_sample(offset), first_sample(offset + len));
+            let phase = (k0 * c - offset * m) as f64 / m as f64;
+            offset += len;
+            ((k1 - k0) as usize, part.source.start as f64 + phase, speed)
+        };
+        if frames == 0 {
+            continue;
+        }
+        let mut blend = 0;
+        if let Some((from, to)) = pending_cut.take() {
+            let cost = f64::from(context.costs.cost(from + 1, to));
+            blend = blend_frames(context, config, cost).min(frames);
+            cuts.push(Cut {
+                output_frame: output,
+                from,
+                to,
+                cost,
+                normalized_cost: context.costs.normalized(cost as f32),
+                blend_frames: blend,
+            });
+        }
+        pieces.push(Piece {
+            source: part.source,
+            start_time,
+            speed: piece_speed,
+            frames,
+            output_start: output,
+            protected: part.protected,
+            blend_in_frames: blend,
+        });
+        output += frames;
+    }
+    if output != target {
+        return Err(infeasible("internal: the pieces missed the target"));
+    }
+    Ok(Built { pieces, cuts, common_speed: speed })
+}
+
+/// Blend length for a cut of cost `cost` (body heights squared): the RMS mismatch over the
+/// allowed mismatch per frame, clamped to the configured range.
+fn blend_frames(context: &Context, config: &PlanConfig, cost: f64) -> usize {
+    let per_frame = config.blend_mismatch_per_sec / context.fps;
+    let frames = (cost.max(0.0).sqrt() / per_frame).round() as usize;
+    frames.clamp(context.frames.blend_min, context.frames.blend_max)
+}

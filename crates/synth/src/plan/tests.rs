@@ -1,0 +1,326 @@
+//! Planner tests on the demo dance, with its ground-truth labels as the protected segments:
+//! spin 270..390, jump 570..660 and kneel 870..990 are unique, the rest common.
+#![allow(clippy::single_range_in_vec_init)]
+
+use std::ops::Range;
+use std::sync::OnceLock;
+
+use mosum_features::{BodyConfig, BodyFrame};
+use mosum_motion::Motion;
+use mosum_motion::demo::{DemoConfig, SegmentKind, demo};
+
+use super::*;
+
+pub(super) struct Fixture {
+    pub(super) motion: Motion,
+    pub(super) body: BodyFrame,
+    pub(super) protected: Vec<ScoredRange>,
+    pub(super) uniqueness: Vec<f32>,
+}
+
+/// The demo with scores spin 0.9, jump 0.8, kneel 1.0; uniqueness 1 in unique segments, 0
+/// elsewhere, plus up to 0.05 of deterministic noise.
+pub(super) fn fixture() -> &'static Fixture {
+    static FIXTURE: OnceLock<Fixture> = OnceLock::new();
+    FIXTURE.get_or_init(|| {
+        let demo = demo(&DemoConfig::default());
+        let body = BodyFrame::detect(&demo.motion, &BodyConfig::default()).unwrap();
+        let scores = [0.9, 0.8, 1.0];
+        let protected: Vec<ScoredRange> = demo
+            .labels
+            .segments
+            .iter()
+            .filter(|s| s.kind == SegmentKind::Unique)
+            .zip(scores)
+            .map(|(s, score)| ScoredRange { range: s.start_frame..s.end_frame, score })
+            .collect();
+        let mut uniqueness: Vec<f32> = (0..demo.motion.num_frames())
+            .map(|f| 0.05 * (0.5 + 0.5 * ((f as f32) * 12.9898).sin()))
+            .collect();
+        for p in &protected {
+            uniqueness[p.range.clone()].iter_mut().for_each(|u| *u += 1.0);
+        }
+        Fixture { motion: demo.motion, body, protected, uniqueness }
+    })
+}
+
+fn input<'a>(f: &'a Fixture, keep: &'a [Range<usize>], drop: &'a [Range<usize>]) -> PlanInput<'a> {
+    PlanInput {
+        motion: &f.motion,
+        uniqueness: &f.uniqueness,
+        protected: &f.protected,
+        keep,
+        drop,
+        body: &f.body,
+    }
+}
+
+fn plan_to(target: usize) -> Plan {
+    plan(&input(fixture(), &[], &[]), target, &PlanConfig::default()).unwrap()
+}
+
+/// How often each source frame is shown: the number of pieces that pass over it (a frame
+/// sampled twice in a row by a slowed piece counts once).
+fn times_shown(plan: &Plan, frames: usize) -> Vec<usize> {
+    let map = plan.time_map();
+    let mut counts = vec![0; frames];
+    for piece in &plan.pieces {
+        let times = &map.times()[piece.output_start..piece.output_start + piece.frames];
+        let mut last = None;
+        for &t in times {
+            let frame = (t.floor() as usize).min(frames - 1);
+            if last != Some(frame) {
+                counts[frame] += 1;
+                last = Some(frame);
+            }
+        }
+    }
+    counts
+}
+
+fn unique_frames(f: &Fixture) -> Vec<usize> {
+    f.protected.iter().flat_map(|p| p.range.clone()).collect()
+}
+
+fn is_unique(f: &Fixture, frame: usize) -> bool {
+    f.protected.iter().any(|p| p.range.contains(&frame))
+}
+
+/// Every unique frame appears exactly once, as an exact time.
+fn assert_unique_frames_once(f: &Fixture, p: &Plan) {
+    let map = p.time_map();
+    let counts = times_shown(p, f.motion.num_frames());
+    for frame in unique_frames(f) {
+        assert_eq!(counts[frame], 1, "unique frame {frame} shown {} times", counts[frame]);
+        assert!(map.times().contains(&(frame as f64)), "unique frame {frame} not exact");
+    }
+}
+
+#[test]
+fn summary_to_40_percent_keeps_every_unique_figure_whole_in_order() {
+    let f = fixture();
+    let p = plan_to(456);
+    assert_eq!(p.kind, PlanKind::Summary);
+    assert_eq!(p.message, None);
+    assert!(p.segments.iter().all(|s| s.fate == SegmentFate::Kept));
+    assert_unique_frames_once(f, &p);
+    // In order: the unique frames appear in increasing output position.
+    let times = p.time_map();
+    let positions: Vec<usize> = unique_frames(f)
+        .iter()
+        .map(|&u| times.times().iter().position(|&t| t == u as f64).unwrap())
+        .collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]));
+    // Padded with common material, not unique frames only.
+    assert!(p.pieces.iter().filter(|x| !x.protected).map(|x| x.frames).sum::<usize>() >= 100);
+}
+
+#[test]
+fn expansion_to_250_percent_plays_unique_figures_once_and_repeats_only_common() {
+    let f = fixture();
+    let p = plan_to(2850);
+    assert_eq!(p.kind, PlanKind::Expansion);
+    assert_unique_frames_once(f, &p);
+    let counts = times_shown(&p, f.motion.num_frames());
+    // The whole source plays at least once.
+    assert!(counts.iter().all(|&c| c >= 1));
+    let repeated = (0..counts.len()).filter(|&i| counts[i] > 1);
+    assert!(repeated.clone().count() > 300);
+    assert!(repeated.into_iter().all(|i| !is_unique(f, i)));
+}
+
+#[test]
+fn lands_exactly_on_many_targets_within_the_speed_slack() {
+    let f = fixture();
+    let s = f.motion.num_frames();
+    let factors = [0.2, 0.3, 0.45, 0.6, 0.75, 0.9, 0.97, 1.0, 1.03, 1.2, 1.7, 2.0, 3.3, 5.0, 10.0];
+    for factor in factors {
+        let target = (s as f64 * factor).round() as usize;
+        let p = plan_to(target);
+        assert_eq!(p.time_map().len(), target, "factor {factor}");
+        assert_eq!(p.pieces.iter().map(|x| x.frames).sum::<usize>(), target);
+        for piece in &p.pieces {
+            assert!((piece.speed - 1.0).abs() <= 0.05 + 1e-9, "factor {factor}: {piece:?}");
+            if piece.protected {
+                assert_eq!(piece.speed, 1.0);
+            }
+        }
+        for (t, piece) in p
+            .time_map()
+            .times()
+            .iter()
+            .zip(p.pieces.iter().flat_map(|x| std::iter::repeat_n(x, x.frames)))
+        {
+            assert!(*t >= piece.source.start as f64 && *t <= (piece.source.end - 1) as f64);
+        }
+    }
+}
+
+#[test]
+fn summaries_are_monotone_in_source_time() {
+    for target in [228, 400, 570, 800, 1100] {
+        let p = plan_to(target);
+        assert_eq!(p.kind, PlanKind::Summary);
+        assert_eq!(p.time_map().backward_steps(), 0, "target {target}");
+    }
+}
+
+#[test]
+fn too_short_target_drops_the_least_unique_segment_first_and_says_so() {
+    let f = fixture();
+    // 300 frames hold spin (120) and kneel (120) but not also the jump (90, least unique).
+    let p = plan_to(300);
+    let fates: Vec<SegmentFate> = p.segments.iter().map(|s| s.fate).collect();
+    assert_eq!(fates, [SegmentFate::Kept, SegmentFate::DroppedForLength, SegmentFate::Kept]);
+    let message = p.message.as_deref().unwrap();
+    assert!(message.contains("570..660"), "{message}");
+    let counts = times_shown(&p, f.motion.num_frames());
+    assert!((570..660).all(|i| counts[i] == 0));
+    assert!((270..390).chain(870..990).all(|i| counts[i] == 1));
+}
+
+#[test]
+fn keep_and_drop_override_the_analysis() {
+    let f = fixture();
+    let keep = [100..160];
+    let drop = [600..630, 1000..1050];
+    let p = plan(&input(f, &keep, &drop), 570, &PlanConfig::default()).unwrap();
+    let counts = times_shown(&p, f.motion.num_frames());
+    assert!((100..160).all(|i| counts[i] == 1), "kept range played once");
+    assert!((600..630).chain(1000..1050).all(|i| counts[i] == 0), "dropped ranges never play");
+    assert!((570..600).chain(630..660).all(|i| counts[i] == 1), "the rest of the jump stays");
+    // In an expansion too: dropped frames never play, kept ones once.
+    let p = plan(&input(f, &keep, &drop), 2000, &PlanConfig::default()).unwrap();
+    let shown = times_shown(&p, f.motion.num_frames());
+    assert!((100..160).all(|i| shown[i] == 1));
+    assert!((600..630).chain(1000..1050).all(|i| shown[i] == 0));
+    // Keep and drop may not overlap; --keep more than fits is an error, not a silent drop.
+    assert!(plan(&input(f, &[590..640], &drop), 570, &PlanConfig::default()).is_err());
+    assert!(plan(&input(f, &[0..700], &[]), 570, &PlanConfig::default()).is_err());
+}
+
+#[test]
+fn replays_are_spread_and_capped_at_2x() {
+    let f = fixture();
+    let config = PlanConfig::default();
+    let p = plan_to(2 * f.motion.num_frames());
+    assert_eq!(p.replay_cap, config.max_replays);
+    let counts = times_shown(&p, f.motion.num_frames());
+    let most = *counts.iter().max().unwrap();
+    assert!(most <= 1 + config.max_replays, "a frame shown {most} times");
+    // Different loops in different places: replayed frames in at least 5 of the 8 common stretches.
+    let stretches = [0..270, 390..570, 660..870, 990..1140];
+    for stretch in stretches {
+        let replayed = stretch.clone().filter(|&i| counts[i] > 1).count();
+        assert!(replayed * 4 > stretch.len(), "{stretch:?}: {replayed} replayed frames");
+    }
+}
+
+/// Largest frame-to-frame root step, and largest root distance from the source's mean floor
+/// position, in file units.
+fn root_stats(motion: &Motion, body: &BodyFrame, centre: [f64; 2]) -> (f64, f64) {
+    let roots: Vec<_> = (0..motion.num_frames()).map(|i| motion.root_position(i)).collect();
+    let step = roots.windows(2).map(|w| (w[1] - w[0]).length()).fold(0.0, f64::max);
+    let reach = roots
+        .iter()
+        .map(|&r| {
+            let p = body.plane(r);
+            (p[0] - centre[0]).hypot(p[1] - centre[1])
+        })
+        .fold(0.0, f64::max);
+    (step, reach)
+}
+
+#[test]
+fn rendering_keeps_root_steps_and_range_near_the_source() {
+    let f = fixture();
+    let s = f.motion.num_frames();
+    let planes: Vec<[f64; 2]> = (0..s).map(|i| f.body.plane(f.motion.root_position(i))).collect();
+    let centre = [0, 1].map(|k| planes.iter().map(|p| p[k]).sum::<f64>() / s as f64);
+    let (source_step, source_reach) = root_stats(&f.motion, &f.body, centre);
+    for target in [456, 570, 2280, 2850] {
+        let p = plan_to(target);
+        let out = render(&p, &f.motion, &f.body).unwrap();
+        assert_eq!(out.num_frames(), target);
+        let (step, reach) = root_stats(&out, &f.body, centre);
+        assert!(step <= source_step, "{target}: root step {step:.2} > source {source_step:.2}");
+        assert!(reach <= 1.2 * source_reach, "{target}: reach {reach:.1} vs {source_reach:.1}");
+    }
+}
+
+#[test]
+fn all_pairs_costs_match_the_direct_distance_and_are_symmetric() {
+    let f = fixture();
+    let config = PlanConfig::default();
+    let costs = transition_costs(&f.motion, &f.body, &config);
+    let world = mosum_motion::world_positions_all(&f.motion);
+    let joints = f.motion.num_joints();
+    let s = f.motion.num_frames();
+    let window = |frame: usize| -> Vec<[f64; 3]> {
+        (0..10)
+            .map(|o| (frame + o).saturating_sub(5).min(s - 1))
+            .flat_map(|g| world[g * joints..(g + 1) * joints].to_vec())
+            .map(|p| {
+                let [u, v] = f.body.plane(p);
+                [u, v, f.body.height(p)].map(|x| x / f.body.body_height)
+            })
+            .collect()
+    };
+    for (a, b) in [(0, 1), (3, 500), (100, 160), (700, 1139), (1139, 2), (300, 300)] {
+        let direct = aligned_distance(&window(a), &window(b));
+        let matrix = f64::from(costs.cost(a, b));
+        assert!((direct - matrix).abs() < 1e-5 + 1e-3 * direct, "{a},{b}: {direct} vs {matrix}");
+        assert_eq!(costs.cost(a, b), costs.cost(b, a));
+    }
+    assert_eq!(costs.cost(42, 42), 0.0);
+    assert!(!costs.candidates().is_empty());
+    assert!(costs.candidates().iter().all(|c| c.cost <= costs.threshold() && c.from < c.to));
+}
+
+/// (largest joint step, mean joint speed, foot sliding: mean floor speed of the Foot/Toe
+/// joints when low and slow), file units per frame.
+fn naturalness(motion: &Motion, body: &BodyFrame) -> (f64, f64, f64) {
+    let world = mosum_motion::world_positions_all(motion);
+    let joints = motion.num_joints();
+    let feet: Vec<usize> = (0..joints)
+        .filter(|&j| {
+            let name = &motion.skeleton().joint(j).name;
+            name.ends_with("Foot") || name.ends_with("Toe")
+        })
+        .collect();
+    let (mut largest, mut total, mut slide, mut contacts) = (0.0f64, 0.0, 0.0, 0usize);
+    for f in 1..motion.num_frames() {
+        for j in 0..joints {
+            let (a, b) = (world[(f - 1) * joints + j], world[f * joints + j]);
+            let step = (b - a).length();
+            largest = largest.max(step);
+            total += step;
+            if feet.contains(&j) && body.height(b) - body.floor_height < 0.06 * body.body_height {
+                let (p, q) = (body.plane(a), body.plane(b));
+                let floor_step = (p[0] - q[0]).hypot(p[1] - q[1]);
+                if floor_step < 0.01 * body.body_height {
+                    slide += floor_step;
+                    contacts += 1;
+                }
+            }
+        }
+    }
+    let steps = ((motion.num_frames() - 1) * joints) as f64;
+    (largest, total / steps, slide / contacts.max(1) as f64)
+}
+
+#[test]
+fn rendering_stays_natural_on_the_demo() {
+    // Measured on the demo (largest joint step / mean joint speed / sliding, as ratios to the
+    // source): 0.5x 1.00 / 0.96 / 1.27; 2x 1.00 / 0.97 / 1.16; 2.5x 1.00 / 0.95 / 1.18. The
+    // foot clean-up (crate::cleanup) pins the feet afterwards.
+    let f = fixture();
+    let (step, speed, slide) = naturalness(&f.motion, &f.body);
+    for target in [570, 2280, 2850] {
+        let out = render(&plan_to(target), &f.motion, &f.body).unwrap();
+        let (s2, v2, l2) = naturalness(&out, &f.body);
+        assert!(s2 <= step * 1.001, "{target}: largest step {s2} > {step}");
+        assert!((0.9..=1.1).contains(&(v2 / speed)), "{target}: speed ratio {}", v2 / speed);
+        assert!(l2 <= 1.4 * slide, "{target}: sliding ratio {}", l2 / slide);
+    }
+}
