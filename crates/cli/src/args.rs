@@ -148,6 +148,8 @@ pub(crate) struct LengthArgs {
 /// The retiming methods the CLI offers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum MethodArg {
+    /// Content-aware: keep unique figures intact, cut or repeat only common material (default).
+    Content,
     /// Remove or duplicate frames spread evenly (a baseline: changes the speed).
     Resample,
     /// Seam carving along time: remove or insert the lowest-energy frames (a baseline).
@@ -193,6 +195,10 @@ pub(crate) struct PatchArgs {
     /// with K = 1, OUT itself). Without it the result keeps the order of the content.
     #[arg(long, value_name = "K")]
     pub(crate) variations: Option<usize>,
+    /// Initialize by chunks of this many frames (at ~30 fps) played at their own speed, skipped
+    /// or repeated to fit; 0 (the default) initializes by GenMM's plain resample.
+    #[arg(long, value_name = "FRAMES", default_value_t = 0)]
+    pub(crate) chunk: usize,
     /// Noise of the noisy initializations, in standard deviations of each channel.
     #[arg(long, default_value_t = 2.0)]
     pub(crate) noise: f32,
@@ -210,7 +216,7 @@ pub(crate) struct FitArgs {
     #[command(flatten)]
     pub(crate) output: OutputArgs,
     /// The retiming method.
-    #[arg(long, value_enum, default_value_t = MethodArg::Resample)]
+    #[arg(long, value_enum, default_value_t = MethodArg::Content)]
     pub(crate) method: MethodArg,
     /// Write a JSON report of the run (config, seed, version, timings, figures).
     #[arg(long, value_name = "REPORT.json")]
@@ -220,4 +226,27 @@ pub(crate) struct FitArgs {
     pub(crate) seed: u64,
     #[command(flatten)]
     pub(crate) patch: PatchArgs,
+    #[command(flatten)]
+    pub(crate) content: ContentArgs,
+}
+
+/// Settings of `--method content` (the default).
+#[derive(Debug, Args)]
+#[command(next_help_heading = "Content-aware (--method content, the default)")]
+pub(crate) struct ContentArgs {
+    /// Always play this range intact: `A-B` in frames, or `As-Bs` in seconds. Repeatable.
+    #[arg(long, value_name = "A-B")]
+    pub(crate) keep: Vec<String>,
+    /// Never play this range: `A-B` in frames, or `As-Bs` in seconds. Repeatable.
+    #[arg(long, value_name = "A-B")]
+    pub(crate) drop: Vec<String>,
+    /// Weight motifs by tf-idf against this codebook (from `mosum codebook`).
+    #[arg(long, value_name = "CODEBOOK.json")]
+    pub(crate) codebook: Option<PathBuf>,
+    /// Keep the plan's own blended seams instead of polishing them by patch matching.
+    #[arg(long)]
+    pub(crate) no_polish: bool,
+    /// Protect only the analysis's unique segments, not also the most distinctive 1 s windows.
+    #[arg(long)]
+    pub(crate) unique_only: bool,
 }

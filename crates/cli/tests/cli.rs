@@ -87,7 +87,10 @@ fn resample_copies_whole_source_frames_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
     assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh"], dir.path())), 0);
     let source = read(&dir.path().join("demo.bvh"));
-    let out = mosum(&["fit", "demo.bvh", "--scale", "0.5", "-o", "half.bvh"], dir.path());
+    let out = mosum(
+        &["fit", "demo.bvh", "--scale", "0.5", "--method", "resample", "-o", "half.bvh"],
+        dir.path(),
+    );
     assert_eq!(code(&out), 0, "{}", stderr(&out));
     let result = read(&dir.path().join("half.bvh"));
     let (s, n) = (source.num_frames(), result.num_frames());

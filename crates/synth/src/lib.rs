@@ -12,6 +12,7 @@
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
 pub mod cleanup;
+pub mod content;
 pub mod matrix;
 pub mod patch;
 pub mod pipeline;

@@ -8,13 +8,20 @@
 
 use std::time::Instant;
 
-use mosum_features::{EncodeConfig, FeatureError, FeatureMatrix, decode, decode_contacts, encode};
+use mosum_analysis::{AnalysisError, Codebook};
+use mosum_features::{
+    ContactConfig, Contacts, EncodeConfig, FeatureError, FeatureMatrix, decode, decode_contacts,
+    encode,
+};
 use mosum_motion::resample::resample_to_frame_time;
 use mosum_motion::{Motion, MotionError};
 use serde::{Deserialize, Serialize};
 
+use crate::cleanup::{CleanupConfig, CleanupError, CleanupReport, SourceStats, clean_up};
+use crate::content::{ContentConfig, ContentReport, retime_content};
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
+use crate::plan::PlanError;
 use crate::resample;
 use crate::seam::{self, SeamConfig};
 use crate::target::{TargetError, TargetLength};
@@ -35,6 +42,14 @@ pub enum Method {
     Seam(SeamConfig),
     /// Multi-scale patch synthesis ([`patch`]).
     Patch(PatchConfig),
+    /// Content-aware: analysis, exact-length plan, polish ([`crate::content`]); the default.
+    Content(Box<ContentConfig>),
+}
+
+impl Default for Method {
+    fn default() -> Self {
+        Method::Content(Box::default())
+    }
 }
 
 impl Method {
@@ -44,6 +59,7 @@ impl Method {
             Method::Resample => "resample",
             Method::Seam(_) => "seam",
             Method::Patch(_) => "patch",
+            Method::Content(_) => "content",
         }
     }
 }
@@ -59,6 +75,9 @@ pub struct RetimeConfig {
     /// How the motion is turned into features.
     #[serde(default)]
     pub features: EncodeConfig,
+    /// The clean-up after synthesis (feet, floor, translation); frame-level baselines skip it.
+    #[serde(default)]
+    pub cleanup: CleanupConfig,
     /// Seed of the method's randomness (noisy initializations); reported with every result.
     #[serde(default)]
     pub seed: u64,
@@ -67,7 +86,13 @@ pub struct RetimeConfig {
 impl RetimeConfig {
     /// A configuration with default feature settings and seed 0.
     pub fn new(target: TargetLength, method: Method) -> RetimeConfig {
-        RetimeConfig { target, method, features: EncodeConfig::default(), seed: 0 }
+        RetimeConfig {
+            target,
+            method,
+            features: EncodeConfig::default(),
+            cleanup: CleanupConfig::default(),
+            seed: 0,
+        }
     }
 }
 
@@ -83,9 +108,21 @@ pub enum RetimeError {
     /// Patch synthesis failed.
     #[error("patch synthesis: {0}")]
     Patch(#[from] PatchError),
+    /// The content analysis failed.
+    #[error("analysis: {0}")]
+    Analysis(#[from] AnalysisError),
+    /// The exact-length plan failed.
+    #[error("plan: {0}")]
+    Plan(#[from] PlanError),
+    /// The clean-up failed.
+    #[error("clean-up: {0}")]
+    Cleanup(#[from] CleanupError),
     /// The result is not a valid motion.
     #[error("building the result failed: {0}")]
     Motion(#[from] MotionError),
+    /// No exact-length plan exists for this clip (its cut points allow none).
+    #[error("no plan: {0}")]
+    NoPlan(String),
     /// An impossible shape (a bug, reported rather than panicking).
     #[error("internal error: {0}")]
     Internal(&'static str),
@@ -124,6 +161,12 @@ pub struct Retimed {
     pub patch_stats: Option<PatchStats>,
     /// Frame rate the method ran at.
     pub synthesis_fps: f64,
+    /// What the clean-up did, when it ran.
+    pub cleanup: Option<CleanupReport>,
+    /// The analysis and the plan, for the content-aware method.
+    pub content: Option<ContentReport>,
+    /// When the chosen method could not run and another was used instead: which, and why.
+    pub fallback: Option<String>,
 }
 
 /// Measures consecutive stages.
@@ -143,10 +186,12 @@ impl Stopwatch {
     }
 }
 
-/// Retimes `motion` as `config` says, reporting progress through `progress`.
+/// Retimes `motion` as `config` says, reporting progress through `progress`. `codebook`, when
+/// given, weights the content analysis by tf-idf against a corpus.
 pub fn retime(
     motion: &Motion,
     config: &RetimeConfig,
+    codebook: Option<&Codebook>,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Retimed, RetimeError> {
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
@@ -165,8 +210,8 @@ pub fn retime(
             watch.lap("method");
             from_time_map(motion, map, target, watch)
         }
-        Method::Patch(patch_config) => {
-            synthesize_patch(motion, target, patch_config, config, progress)
+        Method::Patch(_) | Method::Content(_) => {
+            synthesize(motion, target, config, codebook, progress)
         }
     }
 }
@@ -200,6 +245,9 @@ fn from_time_map(
         timings: watch.timings,
         patch_stats: None,
         synthesis_fps: motion.fps(),
+        cleanup: None,
+        content: None,
+        fallback: None,
     })
 }
 
@@ -209,11 +257,24 @@ fn even_times(count: usize, last: f64) -> TimeMap {
     TimeMap::new((0..count).map(|i| i as f64 * step).collect())
 }
 
-fn synthesize_patch(
+/// What a synthesizing method hands back, at the synthesis rate.
+struct Synthesized {
+    motion: Motion,
+    contacts: Contacts,
+    /// Source time (synthesis-rate frames) of every synthesized frame.
+    times: TimeMap,
+    patch_stats: Option<PatchStats>,
+    content: Option<ContentReport>,
+    fallback: Option<String>,
+}
+
+/// The synthesizing methods: resample to the synthesis rate, encode, run the method, bring the
+/// result back to exactly `target` frames at the input's frame time, and clean it up.
+fn synthesize(
     motion: &Motion,
     target: usize,
-    patch_config: &PatchConfig,
     config: &RetimeConfig,
+    codebook: Option<&Codebook>,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Retimed, RetimeError> {
     let mut watch = Stopwatch::new();
@@ -222,7 +283,7 @@ fn synthesize_patch(
     } else {
         motion.clone()
     };
-    // Source frames per internal frame.
+    // Input frames per internal frame.
     let stride = internal.frame_time_secs() / motion.frame_time_secs();
     let internal_target = ((target as f64 * motion.frame_time_secs() / internal.frame_time_secs())
         .round() as usize)
@@ -230,42 +291,117 @@ fn synthesize_patch(
     watch.lap("resample input");
     let features = encode(&internal, &config.features)?;
     watch.lap("encode");
-    let seed = match patch_config.init {
-        patch::PatchInit::OrderKeeping => None,
-        patch::PatchInit::Noisy { .. } => Some(config.seed),
+    let synthesized = match &config.method {
+        Method::Patch(patch_config) => {
+            synthesize_patch(&features, internal_target, patch_config, config.seed, progress)?
+        }
+        Method::Content(content_config) => {
+            match retime_content(
+                &internal,
+                &features,
+                internal_target,
+                motion.fps(),
+                content_config,
+                codebook,
+                progress,
+            ) {
+                Ok(result) => Synthesized {
+                    motion: result.motion,
+                    contacts: result.contacts,
+                    times: result.time_map,
+                    patch_stats: None,
+                    content: Some(result.report),
+                    fallback: None,
+                },
+                // A clip without usable cut points (too short, or one long gesture) is
+                // retimed by order-keeping patch synthesis instead, and the report says why.
+                Err(RetimeError::NoPlan(reason)) => {
+                    let mut result = synthesize_patch(
+                        &features,
+                        internal_target,
+                        &PatchConfig::default(),
+                        config.seed,
+                        progress,
+                    )?;
+                    result.fallback = Some(format!("patch synthesis, because {reason}"));
+                    result
+                }
+                Err(error) => return Err(error),
+            }
+        }
+        Method::Resample | Method::Seam(_) => {
+            return Err(RetimeError::Internal("not a synthesizing method"));
+        }
     };
-    let result =
-        patch::synthesize(view(&features)?, internal_target, patch_config, seed, &mut |p| {
-            let done = p.level as f64 * p.iterations as f64 + p.iteration as f64;
-            let total = (p.levels * p.iterations).max(1) as f64;
-            progress(Progress { stage: "patch synthesis", fraction: done / total })
-        })?;
     watch.lap("synthesize");
-    let synthesized = features.with_data(internal_target, result.data)?;
-    let decoded = decode(&synthesized)?;
-    let _contacts = decode_contacts(&synthesized);
-    watch.lap("decode");
     // Back to exactly `target` frames at the input's frame time.
     let out_map = even_times(target, (internal_target - 1) as f64);
-    let output = apply_to_motion(&out_map, &decoded)?.with_frame_time(motion.frame_time_secs())?;
-    let internal_times = result.source_times.times();
+    let mut output = apply_to_motion(&out_map, &synthesized.motion)?
+        .with_frame_time(motion.frame_time_secs())?;
+    let nearest = |t: f64, len: usize| (t.round() as usize).min(len.saturating_sub(1));
+    let internal_times = synthesized.times.times();
     let time_map = TimeMap::new(
         out_map
             .times()
             .iter()
             .map(|&t| {
-                let i = (t.round() as usize).min(internal_times.len().saturating_sub(1));
-                internal_times.get(i).map_or(0.0, |s| s * stride)
+                internal_times.get(nearest(t, internal_times.len())).map_or(0.0, |s| s * stride)
             })
             .collect(),
     );
+    let num_feet = synthesized.contacts.num_feet();
+    let mut labels = Vec::with_capacity(target * num_feet);
+    for &t in out_map.times() {
+        labels.extend_from_slice(
+            synthesized.contacts.frame(nearest(t, synthesized.contacts.num_frames())),
+        );
+    }
+    let contacts = Contacts::from_labels(target, num_feet, labels)
+        .ok_or(RetimeError::Internal("contact labels shape"))?;
     watch.lap("resample output");
+    let meta = features.meta();
+    let source_contacts =
+        Contacts::compute(motion, &meta.body, &meta.feet, &ContactConfig::default())?;
+    let stats = SourceStats::measure(motion, &meta.body, &meta.feet, &source_contacts);
+    let cleanup =
+        clean_up(&mut output, &contacts, &meta.body, &meta.feet, &stats, &config.cleanup)?;
+    watch.lap("clean-up");
     Ok(Retimed {
         motion: output,
         copies: vec![None; target],
         time_map,
         timings: watch.timings,
-        patch_stats: Some(result.stats),
+        patch_stats: synthesized.patch_stats,
         synthesis_fps: internal.fps(),
+        cleanup: Some(cleanup),
+        content: synthesized.content,
+        fallback: synthesized.fallback,
+    })
+}
+
+fn synthesize_patch(
+    features: &FeatureMatrix,
+    target: usize,
+    patch_config: &PatchConfig,
+    seed: u64,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Synthesized, RetimeError> {
+    let seed = match patch_config.init {
+        patch::PatchInit::OrderKeeping | patch::PatchInit::SpeedKeeping { .. } => None,
+        patch::PatchInit::Noisy { .. } => Some(seed),
+    };
+    let result = patch::synthesize(view(features)?, target, patch_config, seed, &mut |p| {
+        let done = p.level as f64 * p.iterations as f64 + p.iteration as f64;
+        let total = (p.levels * p.iterations).max(1) as f64;
+        progress(Progress { stage: "patch synthesis", fraction: done / total })
+    })?;
+    let synthesized = features.with_data(target, result.data)?;
+    Ok(Synthesized {
+        motion: decode(&synthesized)?,
+        contacts: decode_contacts(&synthesized),
+        times: result.source_times,
+        patch_stats: Some(result.stats),
+        content: None,
+        fallback: None,
     })
 }

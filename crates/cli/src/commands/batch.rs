@@ -12,6 +12,7 @@ use serde_json::json;
 
 use crate::args::FitArgs;
 use crate::commands::Ui;
+use crate::commands::analyze::read_codebook;
 use crate::commands::fit::{fit_one, method, peak_rss_mib, target};
 use crate::input::load_path;
 use crate::output::OutputPlan;
@@ -77,9 +78,12 @@ fn process(
             target: target(&args.length),
             method: method(args)?,
             features: Default::default(),
+            cleanup: Default::default(),
             seed: args.seed,
         };
-        let (_, frames) = fit_one(&loaded, &config, &plan, &ProgressBar::hidden())?;
+        let codebook = args.content.codebook.as_deref().map(read_codebook).transpose()?;
+        let (_, frames) =
+            fit_one(&loaded, &config, codebook.as_ref(), &plan, &ProgressBar::hidden())?;
         Ok((loaded.motion.num_frames(), frames))
     };
     // A bug must not stop the other files: a panic is reported as this file's failure.

@@ -7,13 +7,17 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
+use mosum_analysis::Codebook;
+use mosum_synth::content::ContentConfig;
 use mosum_synth::patch::{PatchConfig, PatchInit, SearchMode};
+use mosum_synth::plan::UserRange;
 use mosum_synth::seam::SeamConfig;
 use mosum_synth::{Method, RetimeConfig, TargetLength, retime};
 use serde_json::json;
 
-use crate::args::{FitArgs, LengthArgs, MethodArg, PatchArgs, SearchArg};
+use crate::args::{ContentArgs, FitArgs, LengthArgs, MethodArg, PatchArgs, SearchArg};
 use crate::commands::Ui;
+use crate::commands::analyze::read_codebook;
 use crate::input::{Loaded, load};
 use crate::output::OutputPlan;
 
@@ -22,15 +26,19 @@ use crate::output::OutputPlan;
 pub(crate) fn fit_one(
     loaded: &Loaded,
     config: &RetimeConfig,
+    codebook: Option<&Codebook>,
     plan: &OutputPlan,
     bar: &ProgressBar,
 ) -> Result<(serde_json::Value, usize)> {
     let run_started = Instant::now();
-    let retimed = retime(&loaded.motion, config, &mut |p| {
+    let retimed = retime(&loaded.motion, config, codebook, &mut |p| {
         bar.set_message(p.stage);
         bar.set_position((p.fraction * 1000.0) as u64);
     })
     .with_context(|| format!("{}: cannot retime", loaded.name))?;
+    if let Some(reason) = &retimed.fallback {
+        bar.suspend(|| eprintln!("warning: {}: used {reason}", loaded.name));
+    }
     let layout_started = Instant::now();
     let file =
         loaded.file.with_motion_copying(&retimed.motion, &retimed.copies).with_context(|| {
@@ -49,6 +57,9 @@ pub(crate) fn fit_one(
         "frame_time_secs": loaded.motion.frame_time_secs(),
         "synthesis_fps": retimed.synthesis_fps,
         "patch": retimed.patch_stats,
+        "fallback": retimed.fallback,
+        "cleanup": retimed.cleanup,
+        "content": retimed.content,
         "timings_secs": {
             "stages": retimed.timings,
             "to_layout": layout_secs,
@@ -70,6 +81,28 @@ pub(crate) fn target(length: &LengthArgs) -> TargetLength {
     }
 }
 
+/// Parses `--keep`/`--drop` values.
+fn ranges(values: &[String], flag: &str) -> Result<Vec<UserRange>> {
+    values
+        .iter()
+        .map(|v| {
+            v.parse::<UserRange>().with_context(|| format!("{flag} {v}: expected A-B or As-Bs"))
+        })
+        .collect()
+}
+
+/// Maps the content flags onto the library's config, checked.
+fn content_config(args: &ContentArgs) -> Result<ContentConfig> {
+    let mut config = ContentConfig {
+        keep: ranges(&args.keep, "--keep")?,
+        drop: ranges(&args.drop, "--drop")?,
+        protect_distinctive: !args.unique_only,
+        ..ContentConfig::default()
+    };
+    config.polish.enabled = !args.no_polish;
+    Ok(config)
+}
+
 /// Maps the patch flags onto the library's config, checked.
 fn patch_config(args: &PatchArgs) -> Result<PatchConfig> {
     let search = match args.search {
@@ -84,7 +117,8 @@ fn patch_config(args: &PatchArgs) -> Result<PatchConfig> {
     };
     let init = match args.variations {
         Some(_) => PatchInit::Noisy { noise_scale: args.noise },
-        None => PatchInit::OrderKeeping,
+        None if args.chunk == 0 => PatchInit::OrderKeeping,
+        None => PatchInit::SpeedKeeping { chunk_frames: args.chunk },
     };
     let config = PatchConfig {
         patch_size: args.patch_size,
@@ -103,7 +137,17 @@ pub(crate) fn method(args: &FitArgs) -> Result<Method> {
     if args.method != MethodArg::Patch && args.patch.variations.is_some() {
         bail!("--variations needs --method patch");
     }
+    let content = &args.content;
+    let content_flags = !content.keep.is_empty()
+        || !content.drop.is_empty()
+        || content.codebook.is_some()
+        || content.no_polish
+        || content.unique_only;
+    if args.method != MethodArg::Content && content_flags {
+        bail!("--keep, --drop, --codebook, --no-polish and --unique-only need --method content");
+    }
     Ok(match args.method {
+        MethodArg::Content => Method::Content(Box::new(content_config(content)?)),
         MethodArg::Resample => Method::Resample,
         MethodArg::Seam => Method::Seam(SeamConfig::default()),
         MethodArg::Patch => Method::Patch(patch_config(&args.patch)?),
@@ -166,6 +210,7 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
         }
         None => None,
     };
+    let codebook = args.content.codebook.as_deref().map(read_codebook).transpose()?;
     let loaded = load(&args.input, &args.read, ui)?;
     let read_secs = started.elapsed().as_secs_f64();
     let mut runs = Vec::with_capacity(plans.len());
@@ -174,10 +219,11 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
             target: target(&args.length),
             method: method.clone(),
             features: Default::default(),
+            cleanup: Default::default(),
             seed: *seed,
         };
         let bar = progress_bar(ui, method.name());
-        let (record, frames) = fit_one(&loaded, &config, plan, &bar)?;
+        let (record, frames) = fit_one(&loaded, &config, codebook.as_ref(), plan, &bar)?;
         bar.finish_and_clear();
         ui.note(&format!(
             "wrote {} ({} -> {} frames, {:.2} s -> {:.2} s, method {}, seed {})",

@@ -11,6 +11,16 @@ pub enum PatchInit {
     /// The coarsest source level linearly resampled to the coarsest target length: keeps the order
     /// of the content, so the result is a summary or an expansion of the clip.
     OrderKeeping,
+    /// Like [`PatchInit::OrderKeeping`] but without changing the speed: the coarsest source level
+    /// is cut into chunks of about `chunk_frames` finest-level frames, played in order at their
+    /// own speed, every chunk skipped or repeated as the length asks (a summary plays every
+    /// other chunk at 0.5x, an expansion plays each twice at 2x). The plain resample of
+    /// `OrderKeeping` plays a 0.5x summary twice as fast at the coarse level, and the patches
+    /// then follow that tempo.
+    SpeedKeeping {
+        /// Chunk length in frames of the finest level (30 = 1 s at 30 fps); at least 2.
+        chunk_frames: usize,
+    },
     /// The order-keeping initialization plus seeded Gaussian noise of standard deviation
     /// `noise_scale` times each channel's standard deviation (over the frames of the coarsest
     /// source level): different seeds give different variations.
@@ -131,6 +141,11 @@ impl PatchConfig {
             "coarsest_patches",
             || format!("must be finite and >= 1, got {}", self.coarsest_patches),
         )?;
+        if let PatchInit::SpeedKeeping { chunk_frames } = self.init {
+            check(chunk_frames >= 2, "init.chunk_frames", || {
+                format!("must be at least 2, got {chunk_frames}")
+            })?;
+        }
         if let PatchInit::Noisy { noise_scale } = self.init {
             check(noise_scale.is_finite() && noise_scale >= 0.0, "init.noise_scale", || {
                 format!("must be finite and >= 0, got {noise_scale}")

@@ -264,13 +264,25 @@ pub fn synthesize(
     );
     let pyramid = source_pyramid(source, &sizes);
     let first = sizes[0];
-    let times: Vec<f64> =
-        (0..first.target).map(|i| scaled_time(i, first.source, first.target)).collect();
-    let mut state = Blended {
-        frames: resample_rows(view(&pyramid[0], cols), first.target),
-        anchors: times.clone(),
-        times,
+    let (frames, times) = match config.init {
+        PatchInit::SpeedKeeping { chunk_frames } => {
+            let scale = first.source as f64 / source.rows().max(1) as f64;
+            let chunk = ((chunk_frames as f64 * scale).round() as usize).max(2);
+            let times = chunked_times(first.source, first.target, chunk);
+            let coarse = view(&pyramid[0], cols);
+            let mut frames = vec![0.0f32; first.target * cols];
+            for (row, &time) in frames.chunks_exact_mut(cols).zip(&times) {
+                coarse.interpolate_into(time, row);
+            }
+            (frames, times)
+        }
+        _ => {
+            let times: Vec<f64> =
+                (0..first.target).map(|i| scaled_time(i, first.source, first.target)).collect();
+            (resample_rows(view(&pyramid[0], cols), first.target), times)
+        }
     };
+    let mut state = Blended { frames, anchors: times.clone(), times };
     if let PatchInit::Noisy { noise_scale } = config.init {
         add_noise(&mut state.frames, view(&pyramid[0], cols), noise_scale, rng_seed.unwrap_or(0));
     }
@@ -371,6 +383,21 @@ pub fn refine(
             elapsed_secs: started.elapsed().as_secs_f64(),
         },
     })
+}
+
+/// Source times (frames of a `source`-frame level) for `target` frames that play chunks of
+/// `chunk` frames at their own speed, in order, each chunk skipped or repeated as the ratio asks:
+/// output chunk `c` shows source chunk `floor(c * S / N)`.
+fn chunked_times(source: usize, target: usize, chunk: usize) -> Vec<f64> {
+    let last = source.saturating_sub(1) as f64;
+    let ratio = source as f64 / target.max(1) as f64;
+    (0..target)
+        .map(|i| {
+            let (c, offset) = (i / chunk, i % chunk);
+            let source_chunk = (c as f64 * ratio).floor() as usize;
+            ((source_chunk * chunk + offset) as f64).min(last)
+        })
+        .collect()
 }
 
 /// The search-and-blend iterations of one level on `state` (the upsampled target, `size.target`

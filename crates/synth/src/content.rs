@@ -1,0 +1,372 @@
+//! Content-aware retiming, the default of `mosum fit`: analysis (motion words, motifs,
+//! uniqueness; Aristidou et al., Deep Motifs and Motion Signatures, 2018) -> protected ranges (the
+//! unique segments and the clip's most distinctive 1 s windows) -> an exact-length plan that cuts
+//! or repeats only common material (temporal seam carving with graph jumps, Bennett and McMillan
+//! 2007; video textures, Schodl et al. 2000) -> the plan's features polished around its seams by
+//! patch matching (GenMM, Li et al. 2023), protected frames left as they are -> decode.
+
+use std::ops::Range;
+
+use mosum_analysis::{
+    AnalysisConfig, Codebook, DistinctiveConfig, SegmentLabel, Timeline, analyze,
+    distinctive_windows,
+};
+use mosum_features::{Contacts, FeatureMatrix, decode, decode_contacts};
+use mosum_motion::Motion;
+use serde::{Deserialize, Serialize};
+
+use crate::matrix::MatrixRef;
+use crate::patch::{self, PatchConfig, PatchStats, SearchMode};
+use crate::pipeline::{Progress, RetimeError};
+use crate::plan::{self, Plan, PlanConfig, PlanInput, ScoredRange, UserRange};
+use crate::timemap::TimeMap;
+
+/// How the plan is polished.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PolishConfig {
+    /// Polish at all; without it the plan's own blended seams are kept.
+    pub enabled: bool,
+    /// Search-and-blend iterations at full resolution.
+    pub iterations: usize,
+    /// Completeness weight of the polish (large = plain nearest patch, which keeps the plan's
+    /// arrangement; GenMM's 0.01 would pull cut material back in).
+    pub alpha: f32,
+    /// Frames within this many seconds of a seam take the polished features, crossfaded; the
+    /// rest, and every protected frame, keep the plan's.
+    pub seam_radius_secs: f64,
+    /// Patch length in frames of the ~30 fps synthesis rate.
+    pub patch_size: usize,
+}
+
+impl Default for PolishConfig {
+    fn default() -> Self {
+        PolishConfig {
+            enabled: true,
+            iterations: 2,
+            alpha: 1.0,
+            seam_radius_secs: 0.6,
+            patch_size: 11,
+        }
+    }
+}
+
+/// Settings of content-aware retiming.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContentConfig {
+    /// Motion words, motifs and uniqueness.
+    pub analysis: AnalysisConfig,
+    /// Also protect the clip's most distinctive 1 s windows (those furthest from their nearest
+    /// repeat), not only the unique segments.
+    pub protect_distinctive: bool,
+    /// Which windows count as distinctive.
+    pub distinctive: DistinctiveConfig,
+    /// The exact-length planner.
+    pub plan: PlanConfig,
+    /// The polish around seams.
+    pub polish: PolishConfig,
+    /// User `--keep` ranges, in input frames or seconds: played, never cut.
+    pub keep: Vec<UserRange>,
+    /// User `--drop` ranges, in input frames or seconds: never played.
+    pub drop: Vec<UserRange>,
+}
+
+impl Default for ContentConfig {
+    fn default() -> Self {
+        ContentConfig {
+            analysis: AnalysisConfig::default(),
+            protect_distinctive: true,
+            distinctive: DistinctiveConfig::default(),
+            plan: PlanConfig::default(),
+            polish: PolishConfig::default(),
+            keep: Vec::new(),
+            drop: Vec::new(),
+        }
+    }
+}
+
+/// A protected source range in input frames, and whether the plan kept it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProtectedOutcome {
+    /// Input frames.
+    pub frames: Range<usize>,
+    /// Uniqueness score.
+    pub score: f32,
+    /// Played, intact and once.
+    pub kept: bool,
+}
+
+/// What content-aware retiming decided, for the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct ContentReport {
+    /// The unique segments of the analysis, in input frames.
+    pub unique_segments: Vec<ProtectedOutcome>,
+    /// Number of distinctive 1 s windows found (protected unless relaxed).
+    pub distinctive_windows: usize,
+    /// Why stricter protections were given up, in order (empty when none was).
+    pub relaxed: Vec<String>,
+    /// The plan, in frames of the synthesis rate (`synthesis_fps` of the run).
+    pub plan: Plan,
+    /// Polish statistics, when it ran.
+    pub polish: Option<PatchStats>,
+}
+
+/// A content-aware result at the synthesis rate.
+pub(crate) struct ContentResult {
+    pub(crate) motion: Motion,
+    pub(crate) contacts: Contacts,
+    pub(crate) time_map: TimeMap,
+    pub(crate) report: ContentReport,
+}
+
+/// Priority added to the scores of the analysis's unique segments so that, when the target is
+/// too short to hold everything protected, distinctive windows outside them are dropped first.
+const UNIQUE_PRIORITY: f32 = 1000.0;
+
+/// Merges overlapping or touching ranges (sorted by start), keeping the highest score.
+fn merge(mut ranges: Vec<ScoredRange>) -> Vec<ScoredRange> {
+    ranges.sort_by_key(|r| r.range.start);
+    let mut merged: Vec<ScoredRange> = Vec::with_capacity(ranges.len());
+    for range in ranges {
+        match merged.last_mut() {
+            Some(last) if range.range.start <= last.range.end => {
+                last.range.end = last.range.end.max(range.range.end);
+                last.score = last.score.max(range.score);
+            }
+            _ => merged.push(range),
+        }
+    }
+    merged
+}
+
+/// The protected ranges (frames of the analysed motion, disjoint, sorted): the unique segments
+/// of `timeline` at high priority, and the parts of the distinctive `windows` outside them at
+/// their own (lower) scores.
+fn protected_ranges(timeline: &Timeline, windows: &[Range<usize>]) -> Vec<ScoredRange> {
+    let unique = merge(
+        timeline
+            .segments
+            .iter()
+            .filter(|s| s.kind == SegmentLabel::Unique)
+            .map(|s| ScoredRange {
+                range: s.start_frame..s.end_frame,
+                score: s.score + UNIQUE_PRIORITY,
+            })
+            .collect(),
+    );
+    let window_ranges = merge(
+        windows
+            .iter()
+            .map(|w| {
+                let score = timeline
+                    .scores
+                    .get(w.start..w.end.min(timeline.scores.len()))
+                    .map_or(0.0, |s| s.iter().copied().fold(0.0, f32::max));
+                ScoredRange { range: w.clone(), score }
+            })
+            .collect(),
+    );
+    let mut out = unique.clone();
+    for window in window_ranges {
+        // Subtract the unique ranges from the window; keep the pieces left over.
+        let mut start = window.range.start;
+        for u in &unique {
+            if u.range.end <= start || u.range.start >= window.range.end {
+                continue;
+            }
+            if u.range.start > start {
+                out.push(ScoredRange { range: start..u.range.start, score: window.score });
+            }
+            start = start.max(u.range.end);
+        }
+        if start < window.range.end {
+            out.push(ScoredRange { range: start..window.range.end, score: window.score });
+        }
+    }
+    out.sort_by_key(|r| r.range.start);
+    out
+}
+
+/// Converts user ranges (input frames or seconds) to frames of the analysed motion.
+fn user_ranges(ranges: &[UserRange], input_fps: f64, fps: f64, frames: usize) -> Vec<Range<usize>> {
+    ranges
+        .iter()
+        .map(|r| {
+            let input = r.to_frames(input_fps);
+            let scale = fps / input_fps;
+            let start = ((input.start as f64 * scale).floor() as usize).min(frames);
+            let end = ((input.end as f64 * scale).ceil() as usize).min(frames);
+            start..end
+        })
+        .filter(|r| r.start < r.end)
+        .collect()
+}
+
+/// Per output frame, how much of the polished features to take: 1 within `radius` frames of a
+/// seam, fading to 0 over another `radius`, and 0 on frames that show a protected source frame.
+fn polish_weights(
+    plan: &Plan,
+    times: &TimeMap,
+    protected: &[ScoredRange],
+    radius: usize,
+) -> Vec<f32> {
+    let n = times.len();
+    let mut weights = vec![0.0f32; n];
+    for seam in plan.seams() {
+        let (start, end) = (seam.start.saturating_sub(radius), (seam.end + radius).min(n));
+        let fade = radius.max(1) as f32;
+        for (frame, weight) in weights.iter_mut().enumerate() {
+            let distance = if frame < start {
+                start - frame
+            } else if frame >= end {
+                frame + 1 - end
+            } else {
+                0
+            };
+            let w = (1.0 - distance as f32 / fade).clamp(0.0, 1.0);
+            let smooth = w * w * (3.0 - 2.0 * w);
+            *weight = weight.max(smooth);
+        }
+    }
+    for (weight, &time) in weights.iter_mut().zip(times.times()) {
+        let frame = time.round() as usize;
+        if protected.iter().any(|p| p.range.contains(&frame)) {
+            *weight = 0.0;
+        }
+    }
+    weights
+}
+
+/// Runs the content-aware method on `motion` (already at the synthesis rate) to `target`
+/// frames. `input_fps` is the frame rate of the user's file, for `--keep`/`--drop` in frames.
+pub(crate) fn retime_content(
+    motion: &Motion,
+    features: &FeatureMatrix,
+    target: usize,
+    input_fps: f64,
+    config: &ContentConfig,
+    codebook: Option<&Codebook>,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<ContentResult, RetimeError> {
+    let fps = motion.fps();
+    let frames = motion.num_frames();
+    progress(Progress { stage: "analysis", fraction: 0.0 });
+    let timeline = analyze(motion, &config.analysis, codebook)?;
+    let windows: Vec<Range<usize>> = if config.protect_distinctive {
+        distinctive_windows(motion, &config.distinctive)?
+            .into_iter()
+            .map(|w| w.start_frame..w.end_frame)
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let protected = protected_ranges(&timeline, &windows);
+    let keep = user_ranges(&config.keep, input_fps, fps, frames);
+    let drop = user_ranges(&config.drop, input_fps, fps, frames);
+    progress(Progress { stage: "plan", fraction: 0.3 });
+    let body = &features.meta().body;
+    let input = PlanInput {
+        motion,
+        uniqueness: &timeline.scores,
+        protected: &protected,
+        keep: &keep,
+        drop: &drop,
+        body,
+    };
+    // Relax step by step rather than fail: all protections, then only the unique segments, then
+    // none; a clip whose cut points allow no plan at all is synthesized by patches instead.
+    let unique_only: Vec<ScoredRange> =
+        protected.iter().filter(|r| r.score >= UNIQUE_PRIORITY).cloned().collect();
+    let attempts: [&[ScoredRange]; 3] = [&protected, &unique_only, &[]];
+    let mut planned = None;
+    let mut failures = Vec::new();
+    for ranges in attempts {
+        match plan::plan(&PlanInput { protected: ranges, ..input }, target, &config.plan) {
+            Ok(plan) => {
+                planned = Some((plan, ranges.to_vec()));
+                break;
+            }
+            Err(
+                error @ (plan::PlanError::Infeasible { .. } | plan::PlanError::TooShort { .. }),
+            ) => {
+                failures.push(error.to_string());
+            }
+            Err(error) => return Err(error.into()),
+        }
+    }
+    let Some((plan, protected)) = planned else {
+        return Err(RetimeError::NoPlan(failures.join("; ")));
+    };
+    let times = plan.time_map();
+    if times.len() != target {
+        return Err(RetimeError::Internal("the plan missed the target length"));
+    }
+    progress(Progress { stage: "polish", fraction: 0.5 });
+    let (result, contacts, polish) = if config.polish.enabled {
+        let source = MatrixRef::new(features.data(), features.num_channels())
+            .ok_or(RetimeError::Internal("feature matrix shape"))?;
+        let planned = times.apply(source);
+        let initial = MatrixRef::new(&planned, features.num_channels())
+            .ok_or(RetimeError::Internal("plan matrix shape"))?;
+        let polish_config = PatchConfig {
+            patch_size: config.polish.patch_size,
+            alpha: config.polish.alpha,
+            iterations_per_level: config.polish.iterations,
+            search: SearchMode::default(),
+            keep_ends: false,
+            ..PatchConfig::default()
+        };
+        let refined = patch::refine(source, initial, times.times(), &polish_config, &mut |_| {})?;
+        let radius = (config.polish.seam_radius_secs * fps).round() as usize;
+        let weights = polish_weights(&plan, &times, &protected, radius);
+        let cols = features.num_channels();
+        let mut mixed = planned;
+        for (frame, &w) in weights.iter().enumerate() {
+            if w > 0.0 {
+                let row = frame * cols..(frame + 1) * cols;
+                for (m, &r) in mixed[row.clone()].iter_mut().zip(&refined.data[row]) {
+                    *m += (r - *m) * w;
+                }
+            }
+        }
+        let matrix = features.with_data(target, mixed)?;
+        (decode(&matrix)?, decode_contacts(&matrix), Some(refined.stats))
+    } else {
+        let rendered = plan::render(&plan, motion, body)?;
+        let source_contacts = decode_contacts(features);
+        let mut labels = Vec::with_capacity(target * source_contacts.num_feet());
+        for &time in times.times() {
+            let frame = (time.round() as usize).min(frames.saturating_sub(1));
+            labels.extend_from_slice(source_contacts.frame(frame));
+        }
+        let contacts = Contacts::from_labels(target, source_contacts.num_feet(), labels)
+            .ok_or(RetimeError::Internal("contact labels shape"))?;
+        (rendered, contacts, None)
+    };
+    progress(Progress { stage: "clean-up", fraction: 0.9 });
+    let scale = input_fps / fps;
+    let unique_segments = timeline
+        .segments
+        .iter()
+        .filter(|s| s.kind == SegmentLabel::Unique)
+        .map(|s| {
+            let range = s.start_frame..s.end_frame;
+            let kept = range.clone().all(|f| times.times().iter().any(|t| t.round() as usize == f));
+            ProtectedOutcome {
+                frames: (s.start_frame as f64 * scale).round() as usize
+                    ..(s.end_frame as f64 * scale).round() as usize,
+                score: s.score,
+                kept,
+            }
+        })
+        .collect();
+    let report = ContentReport {
+        unique_segments,
+        distinctive_windows: windows.len(),
+        relaxed: failures,
+        plan,
+        polish,
+    };
+    Ok(ContentResult { motion: result, contacts, time_map: times, report })
+}
