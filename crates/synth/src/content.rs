@@ -72,10 +72,17 @@ pub struct ContentConfig {
     pub drop: Vec<UserRange>,
 }
 
+/// Padding of the unique segments for retiming, seconds: wider than the analysis's own default
+/// so that a figure's wind-up and landing stay with it (*measured here* on the demo: with 0.25 s
+/// the jump's last 4 landing frames fell outside its segment and were cut or repeated).
+pub const UNIQUE_PAD_SECS: f64 = 0.5;
+
 impl Default for ContentConfig {
     fn default() -> Self {
+        let mut analysis = AnalysisConfig::default();
+        analysis.segments.pad_secs = UNIQUE_PAD_SECS;
         ContentConfig {
-            analysis: AnalysisConfig::default(),
+            analysis,
             protect_distinctive: true,
             distinctive: DistinctiveConfig::default(),
             plan: PlanConfig::default(),
@@ -279,13 +286,28 @@ pub(crate) fn retime_content(
     let unique_only: Vec<ScoredRange> =
         protected.iter().filter(|r| r.score >= UNIQUE_PRIORITY).cloned().collect();
     let attempts: [&[ScoredRange]; 3] = [&protected, &unique_only, &[]];
-    let mut planned = None;
+    // A plan that had to drop a unique segment is kept only if no looser protection does better.
+    let unique_kept = |plan: &Plan| -> usize {
+        plan.segments
+            .iter()
+            .filter(|s| s.score >= UNIQUE_PRIORITY && s.fate == plan::SegmentFate::Kept)
+            .map(|s| s.range.len())
+            .sum()
+    };
+    let unique_total: usize = unique_only.iter().map(|r| r.range.len()).sum();
+    let mut best: Option<(Plan, Vec<ScoredRange>)> = None;
     let mut failures = Vec::new();
     for ranges in attempts {
         match plan::plan(&PlanInput { protected: ranges, ..input }, target, &config.plan) {
             Ok(plan) => {
-                planned = Some((plan, ranges.to_vec()));
-                break;
+                let kept = unique_kept(&plan);
+                if best.as_ref().is_none_or(|(b, _)| kept > unique_kept(b)) {
+                    best = Some((plan, ranges.to_vec()));
+                }
+                if kept >= unique_total {
+                    break;
+                }
+                failures.push(format!("{} of {unique_total} unique frames kept", kept));
             }
             Err(
                 error @ (plan::PlanError::Infeasible { .. } | plan::PlanError::TooShort { .. }),
@@ -295,7 +317,7 @@ pub(crate) fn retime_content(
             Err(error) => return Err(error.into()),
         }
     }
-    let Some((plan, protected)) = planned else {
+    let Some((plan, protected)) = best else {
         return Err(RetimeError::NoPlan(failures.join("; ")));
     };
     let times = plan.time_map();
