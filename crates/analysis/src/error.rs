@@ -46,10 +46,10 @@ pub enum AnalysisError {
     #[error("PCA: eigen-decomposition did not converge")]
     Eigen,
     /// Resampling the motion failed.
-    #[error("resampling: {0}")]
+    #[error("resampling")]
     Motion(#[from] MotionError),
     /// Body-frame detection failed.
-    #[error("body frame: {0}")]
+    #[error("body frame")]
     Features(#[from] FeatureError),
 }
 

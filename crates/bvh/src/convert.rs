@@ -15,13 +15,13 @@ use crate::model::{BvhFile, BvhJoint, Channel, FileError, is_writable_name};
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ConvertError {
     /// The file's hierarchy is not a valid skeleton.
-    #[error("the hierarchy is not a valid skeleton: {0}")]
+    #[error("the hierarchy is not a valid skeleton")]
     Skeleton(#[from] SkeletonError),
     /// The frames are not a valid motion.
-    #[error("the frames are not a valid motion: {0}")]
+    #[error("the frames are not a valid motion")]
     Motion(#[from] MotionError),
     /// The converted values do not form a valid file (for example an angle overflowed).
-    #[error("the converted values are not a valid BVH file: {0}")]
+    #[error("the converted values are not a valid BVH file")]
     File(#[from] FileError),
     /// The motion's skeleton has other joints or parents than the file.
     #[error("the motion's skeleton differs from the file's: {0}")]

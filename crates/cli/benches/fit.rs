@@ -108,14 +108,15 @@ fn main() {
     .filter_map(|name| read(&data.join(name)))
     .collect();
     let mut cases = Vec::new();
-    for method in ["patch", "resample", "seam"] {
+    for method in ["content", "patch", "resample", "seam"] {
         for scale in ["0.5", "2"] {
             cases.push(Case {
                 label: format!("cmu_05_20_daz (1096 fr, 120 fps) x{scale} {method}"),
                 input: daz.clone(),
                 args: vec!["--scale".into(), scale.into(), "--method".into(), method.into()],
                 runs: 5,
-                limit_secs: 0.5,
+                // The content-aware default's goal is 1 s (analysis, plan and polish); the others 0.5 s.
+                limit_secs: if method == "content" { 1.0 } else { 0.5 },
                 limit_mib: 300.0,
             });
         }

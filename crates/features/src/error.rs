@@ -42,6 +42,6 @@ pub enum FeatureError {
         channel: usize,
     },
     /// The decoded arrays do not make a valid motion.
-    #[error("decoded motion: {0}")]
+    #[error("decoded motion")]
     Motion(#[from] MotionError),
 }

@@ -103,22 +103,22 @@ pub enum RetimeError {
     #[error(transparent)]
     Target(#[from] TargetError),
     /// The motion could not be encoded or the result decoded.
-    #[error("features: {0}")]
+    #[error("features")]
     Features(#[from] FeatureError),
     /// Patch synthesis failed.
-    #[error("patch synthesis: {0}")]
+    #[error("patch synthesis")]
     Patch(#[from] PatchError),
     /// The content analysis failed.
-    #[error("analysis: {0}")]
+    #[error("analysis")]
     Analysis(#[from] AnalysisError),
     /// The exact-length plan failed.
-    #[error("plan: {0}")]
+    #[error("plan")]
     Plan(#[from] PlanError),
     /// The clean-up failed.
-    #[error("clean-up: {0}")]
+    #[error("clean-up")]
     Cleanup(#[from] CleanupError),
     /// The result is not a valid motion.
-    #[error("building the result failed: {0}")]
+    #[error("building the result failed")]
     Motion(#[from] MotionError),
     /// No exact-length plan exists for this clip (its cut points allow none).
     #[error("no plan: {0}")]

@@ -222,10 +222,10 @@ pub enum PlanError {
         limit: usize,
     },
     /// Rendering built an invalid motion.
-    #[error("rendering: {0}")]
+    #[error("rendering")]
     Motion(#[from] MotionError),
     /// Foot detection failed while rendering.
-    #[error("rendering: {0}")]
+    #[error("rendering")]
     Features(#[from] FeatureError),
 }
 
