@@ -29,6 +29,24 @@ pub(crate) enum Command {
     Analyze(AnalyzeArgs),
     /// Learn motion words and motifs over a folder of clips, for tf-idf weighting.
     Codebook(CodebookArgs),
+    /// Measure a result against its source: coverage, faithfulness, feet, smoothness, speed, drift.
+    Eval(EvalArgs),
+}
+
+/// Arguments of `mosum eval`.
+#[derive(Debug, Args)]
+pub(crate) struct EvalArgs {
+    /// The source clip the result was made from.
+    #[arg(value_name = "SOURCE")]
+    pub(crate) source: PathBuf,
+    /// The result to measure.
+    #[arg(value_name = "RESULT")]
+    pub(crate) result: PathBuf,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub(crate) json: bool,
 }
 
 /// Arguments of `mosum analyze`.

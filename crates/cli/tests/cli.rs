@@ -351,3 +351,27 @@ fn an_interrupted_run_leaves_no_partial_files() {
         }
     }
 }
+
+#[test]
+fn eval_compares_a_result_with_its_source() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh"], dir.path())), 0);
+    assert_eq!(
+        code(&mosum(&["fit", "demo.bvh", "--scale", "0.5", "-o", "half.bvh"], dir.path())),
+        0
+    );
+    let same = mosum(&["eval", "demo.bvh", "demo.bvh", "--json"], dir.path());
+    assert_eq!(code(&same), 0, "{}", stderr(&same));
+    let json: serde_json::Value = serde_json::from_slice(&same.stdout).unwrap();
+    assert_eq!(json["coverage"], 1.0, "{json}");
+    let half = mosum(&["eval", "demo.bvh", "half.bvh"], dir.path());
+    assert_eq!(code(&half), 0, "{}", stderr(&half));
+    assert!(stdout(&half).contains("coverage"), "{}", stdout(&half));
+    std::fs::write(
+        dir.path().join("other.bvh"),
+        mosum_bvh::write(&read(&dir.path().join("demo.bvh"))),
+    )
+    .unwrap();
+    let missing = mosum(&["eval", "demo.bvh", "nope.bvh"], dir.path());
+    assert_eq!(code(&missing), 1);
+}

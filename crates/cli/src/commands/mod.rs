@@ -3,6 +3,7 @@
 mod analyze;
 mod batch;
 mod demo;
+mod eval;
 mod fit;
 mod info;
 
@@ -41,5 +42,6 @@ pub(crate) fn run(command: Command, ui: &Ui) -> Result<()> {
         Command::Fit(args) => fit::run(&args, ui),
         Command::Analyze(args) => analyze::run(&args, ui),
         Command::Codebook(args) => analyze::codebook(&args, ui),
+        Command::Eval(args) => eval::run(&args, ui),
     }
 }

@@ -1,0 +1,175 @@
+//! Physical measures of a result against its source (algorithms.md section 7): foot sliding,
+//! smoothness (mean jerk, largest frame-to-frame jump), mean joint speed and root drift, each
+//! as the source's value, the result's and their ratio.
+//!
+//! Foot sliding, the largest jump, joint speed and the root path come from
+//! `mosum_synth::cleanup::measure`, the same functions the clean-up reports with; the jerk is
+//! defined here. Everything is scale-free: body heights, seconds.
+
+use mosum_features::{BodyFrame, ContactConfig, Contacts, FootJoints};
+use mosum_motion::Motion;
+use mosum_synth::cleanup::JointPositions;
+use mosum_synth::cleanup::measure::{
+    foot_sliding, largest_jump, max_distance, mean_joint_speed, mean_point, root_path,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::error::MetricsError;
+
+/// One measure on the source and on the result, and result over source.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Comparison {
+    /// The source's value (`None` when it is undefined, e.g. no foot contact at all).
+    pub source: Option<f64>,
+    /// The result's value.
+    pub result: Option<f64>,
+    /// `result / source`; 1 when both are (nearly) zero, `None` when only the source is, or
+    /// either value is undefined.
+    pub ratio: Option<f64>,
+}
+
+impl Comparison {
+    /// Both values and their ratio.
+    pub fn new(source: Option<f64>, result: Option<f64>) -> Comparison {
+        const TINY: f64 = 1e-12;
+        let ratio = match (source, result) {
+            (Some(s), Some(r)) if s.abs() > TINY => Some(r / s),
+            (Some(_), Some(r)) if r.abs() <= TINY => Some(1.0),
+            _ => None,
+        };
+        Comparison { source, result, ratio }
+    }
+}
+
+/// A motion at the comparison rate with its world positions.
+#[derive(Debug)]
+pub(crate) struct Measured<'a> {
+    pub(crate) motion: &'a Motion,
+    pub(crate) positions: &'a JointPositions,
+}
+
+/// The physical measures of a result against its source.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicalMeasures {
+    /// Mean horizontal speed of the foot joints while in contact (labels computed on each
+    /// motion), body heights per second.
+    pub foot_sliding: Comparison,
+    /// Mean jerk of all joints (the third difference of world positions), body heights per
+    /// second cubed.
+    pub jerk: Comparison,
+    /// Largest displacement of any joint between two consecutive frames, body heights.
+    pub largest_jump: Comparison,
+    /// Mean speed of all joints, body heights per second.
+    pub joint_speed: Comparison,
+    /// Mean joint speed of the result against that of the source frames it shows (the
+    /// time-warping path of [`crate::warp`]), body heights per second: separates playing faster
+    /// or slower from keeping the livelier or calmer parts of the source.
+    pub matched_speed: Comparison,
+    /// Furthest planar root distance from the source's mean root position, body heights.
+    pub drift: Comparison,
+}
+
+impl PhysicalMeasures {
+    /// Measures both motions (same skeleton topology, same frame time) in the source's body
+    /// frame `body`, with the source's foot joints `feet`.
+    pub(crate) fn measure(
+        source: &Measured<'_>,
+        result: &Measured<'_>,
+        body: &BodyFrame,
+        feet: &FootJoints,
+        matched: &[usize],
+        contacts: &ContactConfig,
+    ) -> Result<PhysicalMeasures, MetricsError> {
+        let frame_time = source.motion.frame_time_secs();
+        let sliding = |m: &Measured<'_>| -> Result<Option<f64>, MetricsError> {
+            let labels = Contacts::compute(m.motion, body, feet, contacts)?;
+            Ok(foot_sliding(m.positions, body, feet, &labels, frame_time))
+        };
+        let center = mean_point(&root_path(source.motion, body));
+        let drift = |m: &Measured<'_>| {
+            Some(max_distance(&root_path(m.motion, body), center) / body.body_height)
+        };
+        let both = |f: &dyn Fn(&Measured<'_>) -> Option<f64>| Comparison::new(f(source), f(result));
+        let every_frame: Vec<usize> = (0..result.positions.num_frames()).collect();
+        Ok(PhysicalMeasures {
+            foot_sliding: Comparison::new(sliding(source)?, sliding(result)?),
+            jerk: both(&|m| mean_jerk(m.positions, body, frame_time)),
+            largest_jump: both(&|m| {
+                (m.positions.num_frames() > 1).then(|| largest_jump(m.positions, body))
+            }),
+            joint_speed: both(&|m| mean_joint_speed(m.positions, body, frame_time)),
+            matched_speed: Comparison::new(
+                matched_speed(source.positions, matched, body, frame_time),
+                matched_speed(result.positions, &every_frame, body, frame_time),
+            ),
+            drift: both(&drift),
+        })
+    }
+}
+
+/// Mean jerk: the mean over joints and frames of `|p(t+3) - 3 p(t+2) + 3 p(t+1) - p(t)|`
+/// divided by `frame_time^3`, body heights per second cubed; `None` below 4 frames.
+pub fn mean_jerk(
+    positions: &JointPositions,
+    body: &BodyFrame,
+    frame_time_secs: f64,
+) -> Option<f64> {
+    let frames = positions.num_frames();
+    let count = frames.saturating_sub(3) * positions.num_joints();
+    if count == 0 {
+        return None;
+    }
+    let mut sum = 0.0;
+    for t in 0..frames - 3 {
+        let rows = [t, t + 1, t + 2, t + 3].map(|f| positions.frame(f));
+        for joint in 0..positions.num_joints() {
+            let [a, b, c, d] = rows.map(|row| row[joint]);
+            sum += (d - 3.0 * c + 3.0 * b - a).length();
+        }
+    }
+    Some(sum / count as f64 / (frame_time_secs.powi(3) * body.body_height))
+}
+
+/// Mean over the frames `matched` of a motion's joint speed there (the mean over joints of
+/// the displacement to the next frame, or from the previous one at the last frame), body heights
+/// per second; `None` when `matched` is empty or the source has fewer than 2 frames.
+pub fn matched_speed(
+    positions: &JointPositions,
+    matched: &[usize],
+    body: &BodyFrame,
+    frame_time_secs: f64,
+) -> Option<f64> {
+    let frames = positions.num_frames();
+    if matched.is_empty() || frames < 2 || positions.num_joints() == 0 {
+        return None;
+    }
+    let speeds: Vec<f64> = (0..frames)
+        .map(|k| {
+            let (a, b) = if k + 1 < frames { (k, k + 1) } else { (k - 1, k) };
+            let moved: f64 = positions
+                .frame(a)
+                .iter()
+                .zip(positions.frame(b))
+                .map(|(p, q)| (*q - *p).length())
+                .sum();
+            moved / positions.num_joints() as f64
+        })
+        .collect();
+    let sum: f64 = matched.iter().map(|&k| speeds[k.min(frames - 1)]).sum();
+    Some(sum / matched.len() as f64 / (frame_time_secs * body.body_height))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ratios_handle_zero_sources() {
+        assert_eq!(Comparison::new(Some(2.0), Some(3.0)).ratio, Some(1.5));
+        assert_eq!(Comparison::new(Some(0.0), Some(0.0)).ratio, Some(1.0));
+        assert_eq!(Comparison::new(Some(0.0), Some(1.0)).ratio, None);
+        assert_eq!(Comparison::new(None, Some(1.0)).ratio, None);
+    }
+}

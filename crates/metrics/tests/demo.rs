@@ -1,0 +1,215 @@
+//! Metrics on the procedural demo (38 s at 30 fps; unique figures: spin 270..390, jump 570..660,
+//! kneel 870..990): each test states the invariant a metric must show for a result built from
+//! the source by hand.
+
+use mosum_metrics::{Evaluation, MetricsConfig, MetricsError, evaluate};
+use mosum_motion::demo::{DemoConfig, demo};
+use mosum_motion::{DVec3, Motion};
+
+fn source() -> Motion {
+    demo(&DemoConfig::default()).motion
+}
+
+fn eval(source: &Motion, result: &Motion) -> Evaluation {
+    evaluate(source, result, &MetricsConfig::default()).unwrap()
+}
+
+/// The motion with `offset(frame)` (file units) added to the root position.
+fn shifted(motion: &Motion, offset: impl Fn(usize) -> DVec3) -> Motion {
+    motion
+        .from_fn(motion.num_frames(), |f, rotations, translations| {
+            rotations.copy_from_slice(motion.frame_rotations(f));
+            for (slot, t) in translations.iter_mut().enumerate() {
+                *t = motion.translation(f, motion.translated_joints()[slot]);
+            }
+            translations[0] += offset(f);
+        })
+        .unwrap()
+}
+
+fn ratio(value: Option<f64>) -> f64 {
+    value.expect("ratio defined")
+}
+
+#[test]
+fn identity_scores_perfectly() {
+    let s = source();
+    let e = eval(&s, &s);
+    assert_eq!(e.coverage, 1.0);
+    assert_eq!(e.unique_coverage, Some(1.0));
+    assert_eq!(e.distinctive.intact, Some(1.0));
+    assert_eq!(e.distinctive.max_appearances, 1);
+    assert!(e.distinctive.windows.len() > 100, "{} windows", e.distinctive.windows.len());
+    assert!(e.local_diversity < 1e-6, "{}", e.local_diversity);
+    assert!(e.global_diversity.cost < 1e-6 && e.global_diversity.pieces == 1);
+    let p = &e.physical;
+    for (name, r) in [
+        ("speed", p.joint_speed.ratio),
+        ("matched speed", p.matched_speed.ratio),
+        ("sliding", p.foot_sliding.ratio),
+        ("drift", p.drift.ratio),
+        ("jerk", p.jerk.ratio),
+        ("jump", p.largest_jump.ratio),
+    ] {
+        assert!((ratio(r) - 1.0).abs() < 1e-9, "{name}: {r:?}");
+    }
+    assert!(ratio(e.order) > 0.9999);
+    assert!(e.same_frame_time && e.length_ratio == 1.0);
+    assert!(e.table().lines().count() >= 16);
+    let json = serde_json::to_value(&e).unwrap();
+    assert_eq!(json["coverage"], 1.0);
+}
+
+/// Every other frame at the same frame time plays twice as fast: the speed doubles, the order
+/// stays.
+#[test]
+fn double_speed_doubles_speed() {
+    let s = source();
+    let frames: Vec<usize> = (0..s.num_frames()).step_by(2).collect();
+    let e = eval(&s, &s.select_frames(&frames));
+    let speed = ratio(e.physical.joint_speed.ratio);
+    let matched = ratio(e.physical.matched_speed.ratio);
+    assert!((1.9..2.05).contains(&speed), "speed {speed}");
+    assert!((1.9..2.05).contains(&matched), "matched speed {matched}");
+    assert!(ratio(e.order) > 0.99);
+    assert!(e.coverage < 0.5, "a 2x clip does not cover the source: {}", e.coverage);
+}
+
+#[test]
+fn reversed_order_is_minus_one() {
+    let s = source();
+    let frames: Vec<usize> = (0..s.num_frames()).rev().collect();
+    let e = eval(&s, &s.select_frames(&frames));
+    assert!(ratio(e.order) < -0.99, "{:?}", e.order);
+    assert!((ratio(e.physical.joint_speed.ratio) - 1.0).abs() < 1e-6);
+}
+
+/// A motion that is not the source (the rest pose held for 10 s) covers nothing.
+#[test]
+fn unrelated_motion_has_low_coverage() {
+    let s = source();
+    let rest = Motion::rest(s.skeleton_arc().clone(), s.frame_time_secs(), 300);
+    let e = eval(&s, &rest);
+    assert!(e.coverage < 0.05, "{}", e.coverage);
+    assert!(e.unique_coverage.unwrap() < 0.05);
+    assert!(e.local_diversity > 0.1, "{}", e.local_diversity);
+}
+
+/// Two summaries to 810 frames: dropping the unique figures loses unique coverage, dropping
+/// as much common material keeps it.
+#[test]
+fn dropping_unique_figures_lowers_unique_coverage() {
+    let s = source();
+    let unique = [270..390, 570..660, 870..990];
+    let common = [0..110, 400..510, 700..810];
+    let without = |ranges: &[std::ops::Range<usize>]| {
+        let frames: Vec<usize> =
+            (0..s.num_frames()).filter(|f| !ranges.iter().any(|r| r.contains(f))).collect();
+        s.select_frames(&frames)
+    };
+    let dropped = eval(&s, &without(&unique));
+    let kept = eval(&s, &without(&common));
+    let (d, k) = (dropped.unique_coverage.unwrap(), kept.unique_coverage.unwrap());
+    assert!(k > 0.95 && d < 0.3, "kept {k}, dropped {d}");
+    assert!(kept.distinctive.intact.unwrap() > 0.95);
+    assert!(dropped.distinctive.intact.unwrap() < 0.1);
+    // Both keep the order of the source.
+    assert!(ratio(dropped.order) > 0.99 && ratio(kept.order) > 0.99);
+    // Two cuts (the first common stretch opens the clip).
+    assert_eq!(kept.global_diversity.pieces, 3);
+}
+
+/// An expansion that replays arm-wave-2 and step-touch-3 (660..870) once: every source window
+/// appears, the distinctive windows of the unique figures exactly once. The seam (step-touch-3
+/// into arm-wave-2) recreates the step-touch -> arm-wave transition at 5.4..6.5 s, which is
+/// distinctive because the source has it once, so those windows rightly appear twice. Playing
+/// the clip twice shows every distinctive window twice.
+#[test]
+fn expansions_count_appearances() {
+    let s = source();
+    let frames: Vec<usize> = (0..870).chain(660..s.num_frames()).collect();
+    let e = eval(&s, &s.select_frames(&frames));
+    assert_eq!(e.coverage, 1.0);
+    assert_eq!(e.distinctive.intact, Some(1.0));
+    let fps = s.fps();
+    for w in &e.distinctive.windows {
+        let start = (w.start_secs * fps).round() as usize;
+        let end = (w.end_secs * fps).round() as usize;
+        let in_unique = [270..390, 570..660, 870..990]
+            .iter()
+            .any(|figure| figure.start <= start && end <= figure.end);
+        let transition = (150..200).contains(&start);
+        match (in_unique, transition) {
+            (true, _) => assert_eq!(w.appearances, 1, "{w:?}"),
+            (false, true) => assert!((1..=2).contains(&w.appearances), "{w:?}"),
+            (false, false) => assert_eq!(w.appearances, 1, "{w:?}"),
+        }
+    }
+    let twice: Vec<usize> = (0..s.num_frames()).chain(0..s.num_frames()).collect();
+    let e = eval(&s, &s.select_frames(&twice));
+    assert_eq!(e.distinctive.mean_appearances, Some(2.0));
+    assert!((e.length_ratio - 2.0).abs() < 1e-12);
+}
+
+/// A root that wanders off (1 body height over the clip) raises the drift; the poses, and so
+/// coverage, are unchanged.
+#[test]
+fn added_drift_raises_drift() {
+    let s = source();
+    let height = eval(&s, &s).body_height;
+    let n = s.num_frames() as f64;
+    let e = eval(&s, &shifted(&s, |f| DVec3::new(height * f as f64 / n, 0.0, 0.0)));
+    let drift = ratio(e.physical.drift.ratio);
+    assert!(drift > 3.0, "drift {drift}");
+    assert_eq!(e.coverage, 1.0);
+}
+
+/// A root that shakes sideways (1% of the body height at 1 Hz) slides the planted feet.
+#[test]
+fn added_sliding_raises_sliding() {
+    let s = source();
+    let height = eval(&s, &s).body_height;
+    let fps = s.fps();
+    let shake = |f: usize| {
+        let phase = std::f64::consts::TAU * f as f64 / fps;
+        DVec3::new(0.01 * height * phase.sin(), 0.0, 0.0)
+    };
+    let e = eval(&s, &shifted(&s, shake));
+    let sliding = ratio(e.physical.foot_sliding.ratio);
+    assert!(sliding > 3.0, "sliding {sliding}: {:?}", e.physical.foot_sliding);
+    assert!(ratio(e.physical.drift.ratio) < 1.2);
+}
+
+/// A result at another frame rate is compared at the source's: the same motion at 60 fps
+/// matches it.
+#[test]
+fn other_frame_rates_are_resampled() {
+    let s = source();
+    let fast = mosum_motion::resample::resample_to_frame_time(&s, 1.0 / 60.0).unwrap();
+    let e = eval(&s, &fast);
+    assert!(!e.same_frame_time);
+    assert!(e.coverage > 0.99, "{}", e.coverage);
+    assert!((ratio(e.physical.joint_speed.ratio) - 1.0).abs() < 0.02);
+    assert!(e.table().contains("DIFFERENT"));
+}
+
+#[test]
+fn mismatched_or_short_motions_are_errors() {
+    let s = source();
+    let other = mosum_motion::Skeleton::new(vec![mosum_motion::Joint {
+        name: "Hips".into(),
+        parent: None,
+        offset: DVec3::ZERO,
+        end_site: None,
+        has_translation: true,
+    }])
+    .unwrap();
+    let stranger = Motion::rest(std::sync::Arc::new(other), s.frame_time_secs(), 100);
+    let error = evaluate(&s, &stranger, &MetricsConfig::default()).unwrap_err();
+    assert!(matches!(error, MetricsError::Topology(_)), "{error}");
+    let short = s.select_frames(&(0..10).collect::<Vec<_>>());
+    let error = evaluate(&s, &short, &MetricsConfig::default()).unwrap_err();
+    assert!(matches!(error, MetricsError::TooShort { frames: 10, needed: 30, .. }), "{error}");
+    let bad = MetricsConfig { window_secs: 0.0, ..MetricsConfig::default() };
+    assert!(matches!(evaluate(&s, &s, &bad), Err(MetricsError::Config { .. })));
+}
