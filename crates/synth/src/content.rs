@@ -236,13 +236,70 @@ fn polish_weights(
             *weight = weight.max(smooth);
         }
     }
-    for (weight, &time) in weights.iter_mut().zip(times.times()) {
-        let frame = time.round() as usize;
-        if protected.iter().any(|p| p.range.contains(&frame)) {
-            *weight = 0.0;
+    // Fade to zero towards protected frames instead of stepping, so no frame pair jumps between
+    // polished and unpolished features.
+    let is_protected: Vec<bool> = times
+        .times()
+        .iter()
+        .map(|&t| {
+            let frame = t.round() as usize;
+            protected.iter().any(|p| p.range.contains(&frame))
+        })
+        .collect();
+    let fade = radius.max(1) as f32;
+    let mut distance = vec![f32::INFINITY; n];
+    let mut last: Option<usize> = None;
+    for i in 0..n {
+        if is_protected[i] {
+            last = Some(i);
+        }
+        if let Some(p) = last {
+            distance[i] = (i - p) as f32;
         }
     }
+    last = None;
+    for i in (0..n).rev() {
+        if is_protected[i] {
+            last = Some(i);
+        }
+        if let Some(p) = last {
+            distance[i] = distance[i].min((p - i) as f32);
+        }
+    }
+    for (weight, d) in weights.iter_mut().zip(distance) {
+        let w = (d / fade).clamp(0.0, 1.0);
+        *weight = weight.min(w * w * (3.0 - 2.0 * w));
+    }
     weights
+}
+
+/// Blends each seam of the planned features (Kovar et al. 2002, section 4 of algorithms.md):
+/// over the cut's `blend_frames` output frames, from the continuation of the piece before the cut
+/// (source frames `from + 1, from + 2, ...`) to the piece after it, with weight
+/// `2t^3 - 3t^2 + 1` on the continuation. `planned`: (output frames, channels), row-major.
+fn crossfade_seams(planned: &mut [f32], source: MatrixRef<'_>, plan: &Plan) {
+    let cols = source.cols();
+    if cols == 0 {
+        return;
+    }
+    let frames = planned.len() / cols;
+    let mut continuation = vec![0.0f32; cols];
+    for cut in &plan.cuts {
+        let length = cut.blend_frames.max(1);
+        for k in 0..length {
+            let frame = cut.output_frame + k;
+            if frame >= frames {
+                break;
+            }
+            let t = k as f32 / length as f32;
+            let weight = 2.0 * t * t * t - 3.0 * t * t + 1.0;
+            source.interpolate_into((cut.from + 1 + k) as f64, &mut continuation);
+            let row = &mut planned[frame * cols..(frame + 1) * cols];
+            for (value, &c) in row.iter_mut().zip(&continuation) {
+                *value += (c - *value) * weight;
+            }
+        }
+    }
 }
 
 /// Runs the content-aware method on `motion` (already at the synthesis rate) to `target`
@@ -328,7 +385,8 @@ pub(crate) fn retime_content(
     let (result, contacts, polish) = if config.polish.enabled {
         let source = MatrixRef::new(features.data(), features.num_channels())
             .ok_or(RetimeError::Internal("feature matrix shape"))?;
-        let planned = times.apply(source);
+        let mut planned = times.apply(source);
+        crossfade_seams(&mut planned, source, &plan);
         let initial = MatrixRef::new(&planned, features.num_channels())
             .ok_or(RetimeError::Internal("plan matrix shape"))?;
         let polish_config = PatchConfig {
@@ -343,7 +401,7 @@ pub(crate) fn retime_content(
         let radius = (config.polish.seam_radius_secs * fps).round() as usize;
         let weights = polish_weights(&plan, &times, &protected, radius);
         let cols = features.num_channels();
-        let mut mixed = planned;
+        let mut mixed = planned.clone();
         for (frame, &w) in weights.iter().enumerate() {
             if w > 0.0 {
                 let row = frame * cols..(frame + 1) * cols;

@@ -491,9 +491,16 @@ fn pin_ends(matches: &mut Matches, target: &PatchSpace, source: &PatchSpace, pat
     if last_target == 0 {
         return;
     }
-    for (i, j) in [(0, 0), (last_target, last_source)] {
-        matches.source[i] = j;
-        matches.distance[i] = pair_distance(target, source, patch, i, j);
+    // Pin a run of consecutive patches at each end, not only the end patch: a lone pinned patch
+    // disagrees with its freely matched neighbours and their average pops (*measured here* on
+    // dance/ballet.bvh at 0.5x: the hands moved 10-20 cm between the first two and the last two
+    // frames, 5-8x the source's largest step).
+    let run = patch.min((last_target + 1) / 4).min((last_source + 1) / 4).max(1);
+    for k in 0..run {
+        for (i, j) in [(k, k), (last_target - k, last_source - k)] {
+            matches.source[i] = j;
+            matches.distance[i] = pair_distance(target, source, patch, i, j);
+        }
     }
 }
 
