@@ -32,6 +32,9 @@ pub struct CleanupConfig {
     pub pin_feet: bool,
     /// Keep every foot joint at or above its floor in the source.
     pub keep_above_floor: bool,
+    /// Fade the pinning back out where it left a joint step larger than the source's largest
+    /// and than the step before pinning.
+    pub guard_pops: bool,
     /// Translation control of the root.
     pub translation: TranslationMode,
 }
@@ -42,6 +45,7 @@ impl Default for CleanupConfig {
             ease_secs: 5.0 / 30.0,
             pin_feet: true,
             keep_above_floor: true,
+            guard_pops: true,
             translation: TranslationMode::Auto,
         }
     }

@@ -19,6 +19,7 @@
 
 mod config;
 pub mod feet;
+mod guard;
 pub mod measure;
 mod stats;
 #[cfg(test)]
@@ -95,6 +96,8 @@ pub struct CleanupReport {
     pub frames_translated: usize,
     /// Frames whose root was lifted to keep the feet above the floor.
     pub frames_lifted: usize,
+    /// Frames where a pop left by pinning was faded back out (`CleanupConfig::guard_pops`).
+    pub frames_unpopped: usize,
     /// [`measure::largest_jump`] before.
     pub largest_jump_before: f64,
     /// [`measure::largest_jump`] after.
@@ -175,6 +178,7 @@ pub fn clean_up(
         TranslationMode::Auto | TranslationMode::Off => 0,
     };
     let ease_frames = config.ease_frames(result.frame_time_secs());
+    let translated = result.clone();
     let (legs, feet_skipped) = feet::legs(result.skeleton(), feet);
     let mut pinned = feet::PinOutcome::default();
     if config.pin_feet {
@@ -185,8 +189,14 @@ pub fn clean_up(
     } else {
         0
     };
+    let frames_unpopped = if config.guard_pops {
+        guard::guard_pops(result, &translated, body, source.largest_jump, ease_frames.max(2))
+    } else {
+        0
+    };
     let after = measures(result, contacts, body, feet, source);
     Ok(CleanupReport {
+        frames_unpopped,
         translation,
         foot_sliding_before: before.sliding,
         foot_sliding_after: after.sliding,

@@ -1,0 +1,125 @@
+//! Pop guard: where the clean-up left a frame-to-frame joint step larger than both the source's
+//! largest step and the step before clean-up (a knee snapping to an out-of-reach pin, say), its
+//! edit is faded back out around that frame, trading a little foot sliding for no pop.
+
+use mosum_features::BodyFrame;
+use mosum_motion::Motion;
+
+use crate::cleanup::measure::JointPositions;
+
+/// Largest joint move (file units) into each frame; shape (num_frames,), 0 for frame 0.
+fn steps(positions: &JointPositions) -> Vec<f64> {
+    let mut out = vec![0.0; positions.num_frames()];
+    for (frame, step) in out.iter_mut().enumerate().skip(1) {
+        *step = positions
+            .frame(frame - 1)
+            .iter()
+            .zip(positions.frame(frame))
+            .map(|(a, b)| (*b - *a).length())
+            .fold(0.0, f64::max);
+    }
+    out
+}
+
+/// Fades `result` back towards `original` (the motion before the edits being guarded; same
+/// skeleton and length) around every frame whose largest joint step exceeds
+/// `max(limit_body_heights * body height, the original's step there)`, over `radius` frames on
+/// each side with a smooth weight; repeats up to three times. Returns the number of frames
+/// changed.
+pub(crate) fn guard_pops(
+    result: &mut Motion,
+    original: &Motion,
+    body: &BodyFrame,
+    limit_body_heights: f64,
+    radius: usize,
+) -> usize {
+    if result.num_frames() != original.num_frames() || result.num_frames() < 2 {
+        return 0;
+    }
+    let limit = limit_body_heights * body.body_height;
+    let original_steps = steps(&JointPositions::compute(original));
+    let n = result.num_frames();
+    let mut changed = vec![false; n];
+    let radius = radius.max(1);
+    for _ in 0..3 {
+        let result_steps = steps(&JointPositions::compute(result));
+        let mut weights = vec![0.0f64; n];
+        let mut any = false;
+        for frame in 1..n {
+            let allowed = limit.max(original_steps[frame]) * (1.0 + 1e-6);
+            if result_steps[frame] <= allowed {
+                continue;
+            }
+            any = true;
+            let start = frame.saturating_sub(radius);
+            let end = (frame + radius).min(n - 1);
+            for (g, weight) in weights.iter_mut().enumerate().take(end + 1).skip(start) {
+                let distance = g.abs_diff(frame) as f64 / (radius + 1) as f64;
+                let x = (1.0 - distance).clamp(0.0, 1.0);
+                *weight = weight.max(x * x * (3.0 - 2.0 * x));
+            }
+        }
+        if !any {
+            break;
+        }
+        for (frame, &w) in weights.iter().enumerate() {
+            if w <= 0.0 {
+                continue;
+            }
+            changed[frame] = true;
+            for joint in 0..result.num_joints() {
+                let blended =
+                    result.rotation(frame, joint).slerp(original.rotation(frame, joint), w);
+                result.set_rotation(frame, joint, blended);
+            }
+            for &joint in original.translated_joints() {
+                let t =
+                    result.translation(frame, joint).lerp(original.translation(frame, joint), w);
+                result.set_translation(frame, joint, t);
+            }
+        }
+    }
+    changed.iter().filter(|&&c| c).count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mosum_features::{BodyConfig, BodyFrame};
+    use mosum_motion::DQuat;
+    use mosum_motion::demo::{DemoConfig, demo};
+
+    fn largest_step(motion: &Motion) -> f64 {
+        steps(&JointPositions::compute(motion)).into_iter().fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_pop_made_after_the_original_is_faded_out_and_nothing_else_changes() {
+        let original = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&original, &BodyConfig::default()).unwrap();
+        let knee = original.skeleton().find("LeftLeg").unwrap();
+        let limit = largest_step(&original) / body.body_height;
+        let mut result = original.clone();
+        // A knee that snaps by 60 degrees for frames 400..410: two pops.
+        for frame in 400..410 {
+            let bent = result.rotation(frame, knee) * DQuat::from_rotation_x(1.0);
+            result.set_rotation(frame, knee, bent);
+        }
+        assert!(largest_step(&result) > 2.0 * limit * body.body_height);
+        let changed = guard_pops(&mut result, &original, &body, limit, 5);
+        assert!(changed > 0 && changed < 40, "{changed} frames changed");
+        assert!(largest_step(&result) <= limit * body.body_height * (1.0 + 1e-3) + 1e-9);
+        // Far from the pops the motion is untouched.
+        assert_eq!(result.frame_rotations(100), original.frame_rotations(100));
+        assert_eq!(result.frame_rotations(800), original.frame_rotations(800));
+    }
+
+    #[test]
+    fn a_motion_without_pops_is_left_alone() {
+        let original = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&original, &BodyConfig::default()).unwrap();
+        let mut result = original.clone();
+        assert_eq!(guard_pops(&mut result, &original, &body, 1.0, 5), 0);
+        assert_eq!(result, original);
+    }
+}
