@@ -217,6 +217,10 @@ pub(crate) struct PatchArgs {
     /// or repeated to fit; 0 (the default) initializes by GenMM's plain resample.
     #[arg(long, value_name = "FRAMES", default_value_t = 0)]
     pub(crate) chunk: usize,
+    /// How much worse a source patch may be and still be taken to keep the motion advancing
+    /// instead of freezing on one patch; 0 is GenMM's plain nearest patch.
+    #[arg(long, default_value_t = 3.0)]
+    pub(crate) coherence: f32,
     /// Noise of the noisy initializations, in standard deviations of each channel.
     #[arg(long, default_value_t = 2.0)]
     pub(crate) noise: f32,

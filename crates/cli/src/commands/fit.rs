@@ -127,6 +127,7 @@ fn patch_config(args: &PatchArgs) -> Result<PatchConfig> {
         pyramid_ratio: args.pyramid_ratio,
         init,
         search,
+        coherence: args.coherence,
         ..PatchConfig::default()
     };
     config.validate().context("invalid patch settings")?;

@@ -83,6 +83,12 @@ pub struct PatchConfig {
     /// initialization, match slightly inward at every level, and a 0.5x summary loses about the
     /// first and last 15% of the clip (0.1x gives a crop of the middle).
     pub keep_ends: bool,
+    /// How much worse (relative distance) a source patch may be and still be taken to keep a run
+    /// of target patches advancing instead of standing on one source patch; 0 turns it off
+    /// (GenMM). See `unstall`. *Measured here* (`mosum eval`, mean joint speed of a 2x patch
+    /// expansion over the source's; 0 -> 3): cmu_05_20_daz 0.78 -> 0.92, cmu_salsa_10 0.86 ->
+    /// 1.01, cmu_martial_04 0.57 -> 0.77, ballet 0.94 -> 1.05, dancing41-1 0.95 -> 0.94.
+    pub coherence: f32,
     /// Optional weight per channel (length = channels, each finite and >= 0) multiplying that
     /// channel's squared differences in the patch distance; the blend is unweighted.
     pub channel_weights: Option<Vec<f32>>,
@@ -99,6 +105,7 @@ impl Default for PatchConfig {
             init: PatchInit::OrderKeeping,
             search: SearchMode::default(),
             keep_ends: true,
+            coherence: 3.0,
             channel_weights: None,
         }
     }
@@ -141,6 +148,9 @@ impl PatchConfig {
             "coarsest_patches",
             || format!("must be finite and >= 1, got {}", self.coarsest_patches),
         )?;
+        check(self.coherence.is_finite() && self.coherence >= 0.0, "coherence", || {
+            format!("must be finite and >= 0, got {}", self.coherence)
+        })?;
         if let PatchInit::SpeedKeeping { chunk_frames } = self.init {
             check(chunk_frames >= 2, "init.chunk_frames", || {
                 format!("must be at least 2, got {chunk_frames}")

@@ -431,6 +431,9 @@ fn run_level(
             }
         };
         let mut matches = nearest(&target_space, &source_space, patch, &candidates, config.alpha);
+        if config.coherence > 0.0 {
+            unstall(&mut matches, &target_space, &source_space, patch, config.coherence);
+        }
         if config.keep_ends {
             pin_ends(&mut matches, &target_space, &source_space, patch);
         }
@@ -500,6 +503,34 @@ fn pin_ends(matches: &mut Matches, target: &PatchSpace, source: &PatchSpace, pat
         for (i, j) in [(k, k), (last_target - k, last_source - k)] {
             matches.source[i] = j;
             matches.distance[i] = pair_distance(target, source, patch, i, j);
+        }
+    }
+}
+
+/// Left to right, a target patch that chose the same source patch as its left neighbour, or one
+/// a little before it, takes the neighbour's successor instead when that costs at most
+/// `1 + tolerance` times as much: runs of target patches then advance through the source like
+/// the motion itself instead of standing on one patch, whose blend is a still pose (the
+/// freezing of large expansions). Not in GenMM.
+fn unstall(
+    matches: &mut Matches,
+    target: &PatchSpace,
+    source: &PatchSpace,
+    patch: usize,
+    tolerance: f32,
+) {
+    let sources = source.patches();
+    for i in 1..matches.source.len() {
+        let (previous, current) = (matches.source[i - 1], matches.source[i]);
+        let stalled = current <= previous && previous - current < patch;
+        let successor = previous + 1;
+        if !stalled || successor >= sources {
+            continue;
+        }
+        let distance = pair_distance(target, source, patch, i, successor);
+        if distance <= matches.distance[i] * (1.0 + tolerance) + 1e-12 {
+            matches.source[i] = successor;
+            matches.distance[i] = distance;
         }
     }
 }

@@ -254,3 +254,23 @@ fn rank_correlation(times: &[f64]) -> f64 {
     }
     cov / (var_a * var_b).sqrt().max(1e-12)
 }
+
+/// Share of output frames whose source time moves by less than a quarter frame: frozen frames.
+fn still_share(times: &[f64]) -> f64 {
+    let still = times.windows(2).filter(|w| (w[1] - w[0]).abs() < 0.25).count();
+    still as f64 / times.len().saturating_sub(1).max(1) as f64
+}
+
+#[test]
+fn coherence_keeps_large_expansions_moving() {
+    // Six distinct 50-frame segments: the case where plain GenMM matching freezes.
+    let data = segments(6, 50, 20);
+    let plain = PatchConfig { coherence: 0.0, ..PatchConfig::default() };
+    let coherent = PatchConfig::default();
+    // *Measured here*: x2 0.013 coherent vs 0.050 plain; at x4 coherence does not help on this
+    // data (0.127 vs 0.024), though on real clips it raised the joint speed of 2x and 4x
+    // expansions (see `PatchConfig::coherence`).
+    let frozen = still_share(run(&data, 20, 600, &plain, 0).source_times.times());
+    let moving = still_share(run(&data, 20, 600, &coherent, 0).source_times.times());
+    assert!(moving < 0.5 * frozen, "x2: coherent {moving:.3} vs plain {frozen:.3}");
+}
