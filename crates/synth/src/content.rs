@@ -57,6 +57,8 @@ impl Default for PolishConfig {
 pub struct ContentConfig {
     /// Motion words, motifs and uniqueness.
     pub analysis: AnalysisConfig,
+    /// Seconds added after every unique segment (its follow-through).
+    pub follow_through_secs: f64,
     /// Also protect the clip's most distinctive 1 s windows (those furthest from their nearest
     /// repeat), not only the unique segments.
     pub protect_distinctive: bool,
@@ -72,17 +74,18 @@ pub struct ContentConfig {
     pub drop: Vec<UserRange>,
 }
 
-/// Padding of the unique segments for retiming, seconds: wider than the analysis's own default
-/// so that a figure's wind-up and landing stay with it (*measured here* on the demo: with 0.25 s
-/// the jump's last 4 landing frames fell outside its segment and were cut or repeated).
-pub const UNIQUE_PAD_SECS: f64 = 0.5;
+/// Extra seconds kept after each unique segment for retiming: a figure's follow-through (a
+/// landing, a recovery) belongs to it. *Measured here* on the demo: with the analysis's own
+/// 0.25 s padding the jump's last 4 landing frames fell outside its segment and were cut or
+/// repeated; padding 0.5 s on both sides fixed that but made the three figures (375 frames) too
+/// long for the planner to fit in a 40% summary (456 frames) with its cut points.
+pub const FOLLOW_THROUGH_SECS: f64 = 0.25;
 
 impl Default for ContentConfig {
     fn default() -> Self {
-        let mut analysis = AnalysisConfig::default();
-        analysis.segments.pad_secs = UNIQUE_PAD_SECS;
         ContentConfig {
-            analysis,
+            analysis: AnalysisConfig::default(),
+            follow_through_secs: FOLLOW_THROUGH_SECS,
             protect_distinctive: true,
             distinctive: DistinctiveConfig::default(),
             plan: PlanConfig::default(),
@@ -150,14 +153,19 @@ fn merge(mut ranges: Vec<ScoredRange>) -> Vec<ScoredRange> {
 /// The protected ranges (frames of the analysed motion, disjoint, sorted): the unique segments
 /// of `timeline` at high priority, and the parts of the distinctive `windows` outside them at
 /// their own (lower) scores.
-fn protected_ranges(timeline: &Timeline, windows: &[Range<usize>]) -> Vec<ScoredRange> {
+fn protected_ranges(
+    timeline: &Timeline,
+    windows: &[Range<usize>],
+    follow_through: usize,
+) -> Vec<ScoredRange> {
+    let frames = timeline.num_frames;
     let unique = merge(
         timeline
             .segments
             .iter()
             .filter(|s| s.kind == SegmentLabel::Unique)
             .map(|s| ScoredRange {
-                range: s.start_frame..s.end_frame,
+                range: s.start_frame..(s.end_frame + follow_through).min(frames),
                 score: s.score + UNIQUE_PRIORITY,
             })
             .collect(),
@@ -325,7 +333,8 @@ pub(crate) fn retime_content(
     } else {
         Vec::new()
     };
-    let protected = protected_ranges(&timeline, &windows);
+    let follow_through = (config.follow_through_secs.max(0.0) * fps).round() as usize;
+    let protected = protected_ranges(&timeline, &windows, follow_through);
     let keep = user_ranges(&config.keep, input_fps, fps, frames);
     let drop = user_ranges(&config.drop, input_fps, fps, frames);
     progress(Progress { stage: "plan", fraction: 0.3 });
@@ -342,7 +351,19 @@ pub(crate) fn retime_content(
     // none; a clip whose cut points allow no plan at all is synthesized by patches instead.
     let unique_only: Vec<ScoredRange> =
         protected.iter().filter(|r| r.score >= UNIQUE_PRIORITY).cloned().collect();
-    let attempts: [&[ScoredRange]; 3] = [&protected, &unique_only, &[]];
+    // Looser cut points (more candidates, shorter runs) before giving up a unique segment.
+    let loose = PlanConfig {
+        cost_percentile: (config.plan.cost_percentile * 2.0).min(100.0),
+        min_run_secs: config.plan.min_run_secs * 0.6,
+        ..config.plan.clone()
+    };
+    let attempts: [(&[ScoredRange], &PlanConfig); 5] = [
+        (&protected, &config.plan),
+        (&unique_only, &config.plan),
+        (&protected, &loose),
+        (&unique_only, &loose),
+        (&[], &config.plan),
+    ];
     // A plan that had to drop a unique segment is kept only if no looser protection does better.
     let unique_kept = |plan: &Plan| -> usize {
         plan.segments
@@ -354,8 +375,8 @@ pub(crate) fn retime_content(
     let unique_total: usize = unique_only.iter().map(|r| r.range.len()).sum();
     let mut best: Option<(Plan, Vec<ScoredRange>)> = None;
     let mut failures = Vec::new();
-    for ranges in attempts {
-        match plan::plan(&PlanInput { protected: ranges, ..input }, target, &config.plan) {
+    for (ranges, plan_config) in attempts {
+        match plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config) {
             Ok(plan) => {
                 let kept = unique_kept(&plan);
                 if best.as_ref().is_none_or(|(b, _)| kept > unique_kept(b)) {
