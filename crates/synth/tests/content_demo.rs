@@ -43,9 +43,6 @@ fn run(scale: f64) -> (mosum_motion::demo::Demo, mosum_synth::Retimed) {
 }
 
 #[test]
-#[ignore = "open: at 40% the planner cannot fit the three analysed figures (357 of 456 frames; \
-            330 with the ground-truth ranges, which fit) between its sparse cut points and drops \
-            the spin; see the issue note"]
 fn a_summary_to_40_percent_keeps_every_unique_figure() {
     let (demo, result) = run(0.4);
     let expected = (demo.motion.num_frames() as f64 * 0.4).round() as usize;

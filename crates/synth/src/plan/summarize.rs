@@ -155,6 +155,48 @@ impl Problem<'_> {
                 add(next - 1, b);
             }
         }
+        // Good cut points are sparse, and a protected segment must be entered and left near its
+        // ends: add, for the frames just after each protected run, the cheapest jump onward,
+        // and for the landing frames just before it, the cheapest jump in, and above the
+        // cheapest direct bridge between consecutive runs (*measured here* on the demo at 40%:
+        // without the bridges the three analysed figures, 357 of 456 frames, did not fit).
+        let margin = self.context.frames.blend_min;
+        let protected_runs = forbidden_runs(&self.protected);
+        // The cheapest direct bridge from just after each protected run to just before the next.
+        for pair in protected_runs.windows(2) {
+            let (before, after) = (&pair[0], &pair[1]);
+            let last_landing = after.start.saturating_sub(margin);
+            let exits = before.end.saturating_sub(1)..(before.end + window).min(s);
+            let best = exits
+                .flat_map(|t| {
+                    (last_landing.saturating_sub(window)..=last_landing).map(move |b| (t, b))
+                })
+                .filter(|&(t, b)| self.valid(t, b, false))
+                .min_by(|x, y| costs.cost(x.0 + 1, x.1).total_cmp(&costs.cost(y.0 + 1, y.1)));
+            if let Some((t, b)) = best {
+                add(t, b);
+            }
+        }
+        for protected in protected_runs {
+            let exits = protected.end.saturating_sub(1)..(protected.end + window).min(s);
+            for t in exits {
+                let best = (t + 2..s)
+                    .filter(|&b| self.valid(t, b, false))
+                    .min_by(|&x, &y| costs.cost(t + 1, x).total_cmp(&costs.cost(t + 1, y)));
+                if let Some(b) = best {
+                    add(t, b);
+                }
+            }
+            let last_landing = protected.start.saturating_sub(margin);
+            for b in last_landing.saturating_sub(window)..=last_landing {
+                let best = (0..b.saturating_sub(1))
+                    .filter(|&t| self.valid(t, b, false))
+                    .min_by(|&x, &y| costs.cost(x + 1, b).total_cmp(&costs.cost(y + 1, b)));
+                if let Some(t) = best {
+                    add(t, b);
+                }
+            }
+        }
         out
     }
 }
