@@ -31,6 +31,30 @@ pub(crate) enum Command {
     Codebook(CodebookArgs),
     /// Measure a result against its source: coverage, faithfulness, feet, smoothness, speed, drift.
     Eval(EvalArgs),
+    /// Draw clips as stick figures side by side: an animated GIF, or a PNG contact sheet.
+    Render(RenderArgs),
+}
+
+/// Arguments of `mosum render`.
+#[derive(Debug, Args)]
+pub(crate) struct RenderArgs {
+    /// The clips to draw side by side, in sync.
+    #[arg(value_name = "INPUT")]
+    pub(crate) inputs: Vec<PathBuf>,
+    /// Also draw the built-in demo motion (first).
+    #[arg(long)]
+    pub(crate) demo: bool,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// The picture: `.gif` for an animation, `.png` for a contact sheet of evenly spaced frames.
+    #[arg(short, long, value_name = "OUT.gif|OUT.png")]
+    pub(crate) output: PathBuf,
+    /// Frames per row of a contact sheet.
+    #[arg(long, default_value_t = 8)]
+    pub(crate) columns: usize,
+    /// Replace an existing output file.
+    #[arg(long)]
+    pub(crate) force: bool,
 }
 
 /// Arguments of `mosum eval`.

@@ -93,13 +93,27 @@ impl OutputPlan {
             .suffix(".tmp")
             .tempfile_in(&folder)
             .with_context(|| format!("{}: cannot create a temporary file", folder.display()))?;
-        file.write_all(bytes)
-            .and_then(|()| file.as_file().sync_all())
-            .with_context(|| format!("{}: write failed", self.path.display()))?;
-        file.persist(&self.path).map_err(|e| e.error).with_context(|| {
-            format!("{}: cannot move the result into place", self.path.display())
-        })?;
-        Ok(())
+        let temporary = file.path().to_path_buf();
+        pending().push(temporary.clone());
+        let written = file
+            .write_all(bytes)
+            .and_then(|()| {
+                // Temporary files are created private (0600); an output is an ordinary file.
+                #[cfg(unix)]
+                {
+                    use std::os::unix::fs::PermissionsExt;
+                    file.as_file().set_permissions(std::fs::Permissions::from_mode(0o644))?;
+                }
+                file.as_file().sync_all()
+            })
+            .with_context(|| format!("{}: write failed", self.path.display()));
+        let result = written.and_then(|()| {
+            file.persist(&self.path).map(|_| ()).map_err(|e| e.error).with_context(|| {
+                format!("{}: cannot move the result into place", self.path.display())
+            })
+        });
+        pending().retain(|p| *p != temporary);
+        result
     }
 }
 

@@ -322,10 +322,13 @@ fn a_folder_is_processed_past_bad_files_and_resumes() {
 #[test]
 fn an_interrupted_run_leaves_no_partial_files() {
     let dir = tempfile::tempdir().unwrap();
-    for delay_ms in [50u64, 300, 1000] {
+    // A 100x resample writes about 60 MB, so some of these interrupts land while it writes.
+    let mut interrupted = 0;
+    for delay_ms in [100u64, 300, 600, 1000, 1500, 2500] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_mosum"))
             .args([
-                "fit", "--demo", "--scale", "10", "--method", "patch", "-o", "big.bvh", "--force",
+                "fit", "--demo", "--scale", "100", "--method", "resample", "-o", "big.bvh",
+                "--force",
             ])
             .current_dir(dir.path())
             .stderr(std::process::Stdio::null())
@@ -340,16 +343,16 @@ fn an_interrupted_run_leaves_no_partial_files() {
             .collect();
         assert!(leftovers.is_empty(), "after {delay_ms} ms: {leftovers:?}");
         let out = dir.path().join("big.bvh");
-        if status.success() {
-            assert_eq!(read(&out).num_frames(), 11400, "a finished run wrote everything");
-        } else {
+        if !status.success() {
             assert_eq!(status.code(), Some(130), "after {delay_ms} ms: {status:?}");
-            if out.exists() {
-                // Left by an earlier, finished round: still whole.
-                assert_eq!(read(&out).num_frames(), 11400);
-            }
+            interrupted += 1;
+        }
+        if out.exists() {
+            // Either this run or an earlier one finished: the file is whole.
+            assert_eq!(read(&out).num_frames(), 114_000);
         }
     }
+    assert!(interrupted > 0, "at least one run was interrupted");
 }
 
 #[test]
@@ -374,4 +377,30 @@ fn eval_compares_a_result_with_its_source() {
     .unwrap();
     let missing = mosum(&["eval", "demo.bvh", "nope.bvh"], dir.path());
     assert_eq!(code(&missing), 1);
+}
+
+#[test]
+fn render_draws_gifs_and_contact_sheets_and_analyze_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(code(&mosum(&["demo", "-o", "demo.bvh"], dir.path())), 0);
+    let sheet =
+        mosum(&["render", "demo.bvh", "--demo", "-o", "sheet.png", "--columns", "4"], dir.path());
+    assert_eq!(code(&sheet), 0, "{}", stderr(&sheet));
+    let png = std::fs::read(dir.path().join("sheet.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let gif = mosum(&["render", "--demo", "-o", "preview.gif"], dir.path());
+    assert_eq!(code(&gif), 0, "{}", stderr(&gif));
+    assert_eq!(&std::fs::read(dir.path().join("preview.gif")).unwrap()[..3], b"GIF");
+    let plot =
+        mosum(&["analyze", "--demo", "--plot", "timeline.png", "-o", "timeline.json"], dir.path());
+    assert_eq!(code(&plot), 0, "{}", stderr(&plot));
+    assert_eq!(&std::fs::read(dir.path().join("timeline.png")).unwrap()[1..4], b"PNG");
+    let bad = mosum(&["render", "--demo", "-o", "x.jpg"], dir.path());
+    assert_eq!(code(&bad), 1);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(dir.path().join("sheet.png")).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o644, "outputs are ordinary files, not private temporaries");
+    }
 }

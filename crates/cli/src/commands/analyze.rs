@@ -70,9 +70,10 @@ pub(crate) fn run(args: &AnalyzeArgs, ui: &Ui) -> Result<()> {
         ui.note(&format!("wrote {}", plan.path().display()));
     }
     if let Some(plan) = plot_out {
-        // RENDER-PENDING: mosum-render lands later in this session.
-        let _ = plan;
-        bail!("--plot is not available yet");
+        let png = mosum_render::plot_timeline(&timeline, &Default::default())
+            .with_context(|| format!("{}: cannot draw the timeline", loaded.name))?;
+        plan.write(&png)?;
+        ui.note(&format!("wrote {}", plan.path().display()));
     }
     Ok(())
 }

@@ -128,6 +128,8 @@ fn patch_config(args: &PatchArgs) -> Result<PatchConfig> {
         init,
         search,
         coherence: args.coherence,
+        // Variations are free to start and end elsewhere; pinned ends pull them back together.
+        keep_ends: args.variations.is_none(),
         ..PatchConfig::default()
     };
     config.validate().context("invalid patch settings")?;

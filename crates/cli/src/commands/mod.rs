@@ -6,6 +6,7 @@ mod demo;
 mod eval;
 mod fit;
 mod info;
+mod render;
 
 use anyhow::Result;
 
@@ -43,5 +44,6 @@ pub(crate) fn run(command: Command, ui: &Ui) -> Result<()> {
         Command::Analyze(args) => analyze::run(&args, ui),
         Command::Codebook(args) => analyze::codebook(&args, ui),
         Command::Eval(args) => eval::run(&args, ui),
+        Command::Render(args) => render::run(&args, ui),
     }
 }
