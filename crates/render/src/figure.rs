@@ -20,9 +20,9 @@ pub enum LimbSide {
     Center,
 }
 
-/// The side a joint name states, if any: after any `namespace:` prefix, a name containing
-/// `left` / `right` (any case), starting with `l` / `r` followed by an upper-case letter, `_` or
-/// `.` (`lShldr`, `LHipJoint`, `R_Knee`), or ending in `_l` / `.l` / `_r` / `.r` (any case).
+/// The side a joint name states, if any: the foot finder's rule (`mosum_features::feet::side_of`:
+/// a `left`/`right` word or an `l`/`r` token such as `lShldr`, `R_Knee`, `thigh_R`, after any
+/// `namespace:` prefix), so limbs and feet are told apart the same way.
 ///
 /// ```
 /// use mosum_render::figure::{LimbSide, limb_side};
@@ -31,31 +31,10 @@ pub enum LimbSide {
 /// assert_eq!(limb_side("LowerBack"), None);
 /// ```
 pub fn limb_side(name: &str) -> Option<LimbSide> {
-    let base = name.rsplit(':').next().unwrap_or(name);
-    let lower = base.to_ascii_lowercase();
-    if lower.contains("left") {
-        return Some(LimbSide::Left);
-    }
-    if lower.contains("right") {
-        return Some(LimbSide::Right);
-    }
-    let side_of = |c: char| match c.to_ascii_lowercase() {
-        'l' => Some(LimbSide::Left),
-        'r' => Some(LimbSide::Right),
-        _ => None,
-    };
-    let mut chars = base.chars();
-    if let (Some(first), Some(second)) = (chars.next(), chars.next())
-        && (second.is_ascii_uppercase() || second == '_' || second == '.')
-        && let Some(side) = side_of(first)
-    {
-        return Some(side);
-    }
-    let bytes = lower.as_bytes();
-    if bytes.len() >= 3 && matches!(bytes[bytes.len() - 2], b'_' | b'.') {
-        return side_of(bytes[bytes.len() - 1] as char);
-    }
-    None
+    mosum_features::feet::side_of(name).map(|side| match side {
+        mosum_features::Side::Left => LimbSide::Left,
+        mosum_features::Side::Right => LimbSide::Right,
+    })
 }
 
 /// The side of every joint: its own name's side, else its parent's; (num_joints,).
@@ -227,7 +206,8 @@ mod tests {
             ("Hips", None),
             ("LowerBack", None),
             ("Root", None),
-            ("l", None),
+            // A bare `l` is an `l` token under the foot finder's rule, which sides share.
+            ("l", Some(LimbSide::Left)),
         ];
         for (name, want) in cases {
             assert_eq!(limb_side(name), want, "{name}");
