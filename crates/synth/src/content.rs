@@ -388,7 +388,9 @@ pub(crate) fn retime_content(
                 failures.push(format!("{} of {unique_total} unique frames kept", kept));
             }
             Err(
-                error @ (plan::PlanError::Infeasible { .. } | plan::PlanError::TooShort { .. }),
+                error @ (plan::PlanError::Infeasible { .. }
+                | plan::PlanError::TooShort { .. }
+                | plan::PlanError::TooLarge { .. }),
             ) => {
                 failures.push(error.to_string());
             }

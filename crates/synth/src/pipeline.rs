@@ -313,8 +313,9 @@ fn synthesize(
                     content: Some(result.report),
                     fallback: None,
                 },
-                // A clip without usable cut points (too short, or one long gesture) is
-                // retimed by order-keeping patch synthesis instead, and the report says why.
+                // A clip without usable cut points (too short, or one long gesture), or too long
+                // for the planner's table, is retimed by order-keeping patch synthesis instead,
+                // and the report says why.
                 Err(RetimeError::NoPlan(reason)) => {
                     let mut result = synthesize_patch(
                         &features,
