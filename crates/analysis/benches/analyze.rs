@@ -5,8 +5,6 @@
 //! `cargo bench -p mosum-analysis`.
 #![allow(clippy::print_stdout)]
 
-use std::time::{Duration, Instant};
-
 use mosum_analysis::{
     AnalysisConfig, Codebook, CodebookConfig, DistinctiveConfig, analyze, distinctive_windows,
 };
@@ -20,18 +18,7 @@ fn load(relative: &str) -> Option<Motion> {
     parsed.file.to_motion().ok()
 }
 
-/// Median wall time of `repeats` runs of `run`.
-fn median(repeats: usize, mut run: impl FnMut()) -> Duration {
-    let mut times: Vec<Duration> = (0..repeats)
-        .map(|_| {
-            let start = Instant::now();
-            run();
-            start.elapsed()
-        })
-        .collect();
-    times.sort();
-    times[times.len() / 2]
-}
+use mosum_testdata::median;
 
 fn main() {
     let mut clips = vec![("demo (30 fps)".to_string(), demo(&DemoConfig::default()).motion)];

@@ -5,8 +5,6 @@
 //! `cargo bench -p mosum-metrics`.
 #![allow(clippy::print_stdout)]
 
-use std::time::{Duration, Instant};
-
 use mosum_metrics::{MetricsConfig, evaluate};
 use mosum_motion::Motion;
 use mosum_motion::demo::{DemoConfig, demo};
@@ -18,18 +16,7 @@ fn load(relative: &str) -> Option<Motion> {
     parsed.file.to_motion().ok()
 }
 
-/// Median wall time of `repeats` runs of `run`.
-fn median(repeats: usize, mut run: impl FnMut()) -> Duration {
-    let mut times: Vec<Duration> = (0..repeats)
-        .map(|_| {
-            let start = Instant::now();
-            run();
-            start.elapsed()
-        })
-        .collect();
-    times.sort();
-    times[times.len() / 2]
-}
+use mosum_testdata::median;
 
 /// (name, source, result) cases built from `source`: itself, every other frame, played twice.
 fn cases(name: &str, source: &Motion) -> Vec<(String, Motion, Motion)> {

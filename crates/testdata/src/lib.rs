@@ -59,3 +59,16 @@ pub fn bvh_file(test: &str, relative: &str) -> Option<PathBuf> {
         None
     }
 }
+
+/// Median wall time of `repeats` runs of `run` (at least one run), for the benchmarks' tables.
+pub fn median(repeats: usize, mut run: impl FnMut()) -> std::time::Duration {
+    let mut times: Vec<std::time::Duration> = (0..repeats.max(1))
+        .map(|_| {
+            let start = std::time::Instant::now();
+            run();
+            start.elapsed()
+        })
+        .collect();
+    times.sort();
+    times[times.len() / 2]
+}
