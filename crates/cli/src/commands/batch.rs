@@ -16,6 +16,7 @@ use crate::commands::analyze::read_codebook;
 use crate::commands::fit::{fit_one, method, peak_rss_mib, target};
 use crate::input::load_path;
 use crate::output::OutputPlan;
+use mosum_analysis::Codebook;
 use mosum_synth::RetimeConfig;
 
 /// What happened to one input file.
@@ -61,6 +62,7 @@ pub(crate) fn bvh_files(folder: &Path, exclude: Option<&Path>) -> Vec<PathBuf> {
 
 fn process(
     args: &FitArgs,
+    codebook: Option<&Codebook>,
     input: &Path,
     output: &Path,
     ui: &Ui,
@@ -81,9 +83,7 @@ fn process(
             cleanup: Default::default(),
             seed: args.seed,
         };
-        let codebook = args.content.codebook.as_deref().map(read_codebook).transpose()?;
-        let (_, frames) =
-            fit_one(&loaded, &config, codebook.as_ref(), &plan, &ProgressBar::hidden())?;
+        let (_, frames) = fit_one(&loaded, &config, codebook, &plan, &ProgressBar::hidden())?;
         Ok((loaded.motion.num_frames(), frames))
     };
     // A bug must not stop the other files: a panic is reported as this file's failure.
@@ -114,6 +114,8 @@ pub(crate) fn run(args: &FitArgs, folder: &Path, ui: &Ui) -> Result<()> {
     if files.is_empty() {
         bail!("{}: no .bvh files found", folder.display());
     }
+    // Read once for every file, and fail early on a bad codebook rather than once per file.
+    let codebook = args.content.codebook.as_deref().map(read_codebook).transpose()?;
     let bar = crate::commands::fit::progress_bar(ui, "files");
     bar.set_length(files.len() as u64);
     let rows: Vec<Row> = files
@@ -122,7 +124,8 @@ pub(crate) fn run(args: &FitArgs, folder: &Path, ui: &Ui) -> Result<()> {
             let file_started = Instant::now();
             let relative = input.strip_prefix(folder).unwrap_or(input).to_path_buf();
             let output = out_dir.join(&relative);
-            let (frames_in, frames_out, status) = process(args, input, &output, ui);
+            let (frames_in, frames_out, status) =
+                process(args, codebook.as_ref(), input, &output, ui);
             bar.inc(1);
             Row {
                 relative,
