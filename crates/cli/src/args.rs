@@ -33,6 +33,16 @@ pub(crate) enum Command {
     Eval(EvalArgs),
     /// Draw clips as stick figures side by side: an animated GIF, or a PNG contact sheet.
     Render(RenderArgs),
+    /// Run every method on one clip and print their metrics and wall times side by side.
+    Compare(CompareArgs),
+    /// Watch a clip and its results side by side in a web browser (a local viewer).
+    View(ViewArgs),
+    /// Train a learned model (InGAN-based, SinDDM-based, GANimator) on one clip, for `fit --model`.
+    #[cfg(feature = "neural")]
+    Train(TrainArgs),
+    /// Train every learned model on clips and print their metrics beside patch and content.
+    #[cfg(feature = "neural")]
+    BenchModels(BenchModelsArgs),
 }
 
 /// Arguments of `mosum render`.
@@ -274,6 +284,16 @@ pub(crate) struct FitArgs {
     pub(crate) patch: PatchArgs,
     #[command(flatten)]
     pub(crate) content: ContentArgs,
+    /// Retime with a trained model (from `mosum train`) instead of `--method`: the same
+    /// pipeline as patch synthesis (about 30 fps inside, then the clean-up).
+    #[cfg(feature = "neural")]
+    #[arg(long, value_name = "MODEL.mosum")]
+    pub(crate) model: Option<PathBuf>,
+    /// With `--model`: start from the input resized to the length (keeps the order of the
+    /// content) or from noise (a new arrangement); `--seed` seeds the noise.
+    #[cfg(feature = "neural")]
+    #[arg(long, value_enum, default_value_t = InitArg::Source, requires = "model")]
+    pub(crate) init: InitArg,
 }
 
 /// Settings of `--method content` (the default).
@@ -295,4 +315,142 @@ pub(crate) struct ContentArgs {
     /// Protect only the analysis's unique segments, not also the most distinctive 1 s windows.
     #[arg(long)]
     pub(crate) unique_only: bool,
+}
+
+/// Arguments of `mosum compare`.
+#[derive(Debug, Args)]
+pub(crate) struct CompareArgs {
+    #[command(flatten)]
+    pub(crate) input: InputArgs,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    #[command(flatten)]
+    pub(crate) length: LengthArgs,
+    /// Seed of every method's randomness.
+    #[arg(long, default_value_t = 0)]
+    pub(crate) seed: u64,
+    /// Print JSON (every metric of every method) instead of a table.
+    #[arg(long)]
+    pub(crate) json: bool,
+    /// Also write each method's result into this folder, as `NAME-METHOD.bvh`.
+    #[arg(short, long, value_name = "DIR")]
+    pub(crate) output: Option<PathBuf>,
+    /// Replace existing result files in the output folder.
+    #[arg(long)]
+    pub(crate) force: bool,
+    #[command(flatten)]
+    pub(crate) patch: PatchArgs,
+    #[command(flatten)]
+    pub(crate) content: ContentArgs,
+}
+
+/// Arguments of `mosum view`.
+#[derive(Debug, Args)]
+pub(crate) struct ViewArgs {
+    /// The source clip.
+    #[arg(value_name = "SOURCE", required_unless_present = "demo")]
+    pub(crate) source: Option<PathBuf>,
+    /// Results made from the source, shown beside it.
+    #[arg(value_name = "RESULT")]
+    pub(crate) results: Vec<PathBuf>,
+    /// Use the built-in demo motion as the source (then every positional argument is a result).
+    #[arg(long)]
+    pub(crate) demo: bool,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// The JSON report of `mosum fit --report`: shows which source frames each result frame
+    /// came from.
+    #[arg(long, value_name = "REPORT.json")]
+    pub(crate) report: Option<PathBuf>,
+    /// Port on 127.0.0.1 to listen on; 0 picks a free one.
+    #[arg(long, default_value_t = 8017)]
+    pub(crate) port: u16,
+    /// Open the page in a web browser.
+    #[arg(long)]
+    pub(crate) open: bool,
+}
+
+/// The learned models.
+#[cfg(feature = "neural")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum ModelArg {
+    /// InGAN-based: a generator conditioned on the target length, multi-scale discriminator.
+    Ingan,
+    /// SinDDM-based: multi-scale diffusion with blur and noise, a narrow denoiser.
+    Sinddm,
+    /// GANimator: a pyramid of small generators trained coarse to fine.
+    Ganimator,
+}
+
+/// Where sampling a learned model starts.
+#[cfg(feature = "neural")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum InitArg {
+    /// The input resized to the target length at the coarsest scale (keeps the order).
+    Source,
+    /// Noise at the coarsest scale (a new arrangement of the content).
+    Noise,
+}
+
+/// Arguments of `mosum train`.
+#[cfg(feature = "neural")]
+#[derive(Debug, Args)]
+pub(crate) struct TrainArgs {
+    #[command(flatten)]
+    pub(crate) input: InputArgs,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// The model to train.
+    #[arg(long, value_enum)]
+    pub(crate) model: ModelArg,
+    /// The model file to write (also rewritten at every checkpoint).
+    #[arg(short, long, value_name = "MODEL.mosum")]
+    pub(crate) output: PathBuf,
+    /// Stop after this many minutes even if steps remain.
+    #[arg(long, value_name = "M")]
+    pub(crate) minutes: Option<f64>,
+    /// Training steps (over all levels); the model's default otherwise.
+    #[arg(long, value_name = "N")]
+    pub(crate) steps: Option<usize>,
+    /// Seed of the weights, crops and noise (reported).
+    #[arg(long, default_value_t = 0)]
+    pub(crate) seed: u64,
+    /// Write the model so far every this many steps (0: only at the end).
+    #[arg(long, value_name = "N", default_value_t = 200)]
+    pub(crate) checkpoint_every: usize,
+    /// The PNG of the loss curves (default: OUT's name with `-loss.png`).
+    #[arg(long, value_name = "LOSS.png")]
+    pub(crate) loss_plot: Option<PathBuf>,
+    /// Replace existing output files.
+    #[arg(long)]
+    pub(crate) force: bool,
+}
+
+/// Arguments of `mosum bench-models`.
+#[cfg(feature = "neural")]
+#[derive(Debug, Args)]
+pub(crate) struct BenchModelsArgs {
+    /// The clips to train on (each resampled to 30 fps and cut to `--frames`).
+    #[arg(value_name = "CLIP")]
+    pub(crate) clips: Vec<PathBuf>,
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// Frames of each clip at 30 fps (the first ones).
+    #[arg(long, default_value_t = 600)]
+    pub(crate) frames: usize,
+    /// The models, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ModelArg::Ingan, ModelArg::Sinddm, ModelArg::Ganimator])]
+    pub(crate) models: Vec<ModelArg>,
+    /// Training steps per model (the model's default otherwise).
+    #[arg(long, value_name = "N")]
+    pub(crate) steps: Option<usize>,
+    /// Time limit per model, minutes.
+    #[arg(long, value_name = "M")]
+    pub(crate) minutes: Option<f64>,
+    /// Seed of training and sampling.
+    #[arg(long, default_value_t = 0)]
+    pub(crate) seed: u64,
+    /// Where sampling starts.
+    #[arg(long, value_enum, default_value_t = InitArg::Source)]
+    pub(crate) init: InitArg,
 }

@@ -8,7 +8,7 @@
 use std::ops::Range;
 
 use mosum_analysis::{
-    AnalysisConfig, Codebook, DistinctiveConfig, SegmentLabel, Timeline, analyze,
+    AnalysisConfig, Codebook, DistinctiveConfig, SegmentLabel, SourceWindow, Timeline, analyze,
     distinctive_windows,
 };
 use mosum_features::{Contacts, FeatureMatrix, decode, decode_contacts};
@@ -130,9 +130,16 @@ pub(crate) struct ContentResult {
     pub(crate) report: ContentReport,
 }
 
-/// Priority added to the scores of the analysis's unique segments so that, when the target is
-/// too short to hold everything protected, distinctive windows outside them are dropped first.
+/// Priority added to the scores of the analysis's unique segments (their parts outside the
+/// distinctive windows), so that distinctive windows are dropped only after every such part.
 const UNIQUE_PRIORITY: f32 = 1000.0;
+/// Priority added to the nearest-repeat distances of the distinctive windows: the figures that
+/// nothing else in the clip resembles are the last to go when the target is too short.
+///
+/// *Measured here* (0.5x summaries, share of distinctive windows intact): with the analysis's
+/// unique segments ranked first, cmu_salsa_10 kept 0.26 of its distinctive windows, because its
+/// opening, rare by motif but not distinctive, took a third of the room.
+const DISTINCTIVE_PRIORITY: f32 = 2000.0;
 
 /// Merges overlapping or touching ranges (sorted by start), keeping the highest score.
 fn merge(mut ranges: Vec<ScoredRange>) -> Vec<ScoredRange> {
@@ -150,53 +157,70 @@ fn merge(mut ranges: Vec<ScoredRange>) -> Vec<ScoredRange> {
     merged
 }
 
-/// The protected ranges (frames of the analysed motion, disjoint, sorted): the unique segments
-/// of `timeline` at high priority, and the parts of the distinctive `windows` outside them at
-/// their own (lower) scores.
+/// Removes from `range` the parts covered by `cover` (disjoint, sorted); what is left, in order.
+fn subtract(range: Range<usize>, cover: &[ScoredRange]) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = range.start;
+    for c in cover {
+        if c.range.end <= start || c.range.start >= range.end {
+            continue;
+        }
+        if c.range.start > start {
+            out.push(start..c.range.start);
+        }
+        start = start.max(c.range.end);
+    }
+    if start < range.end {
+        out.push(start..range.end);
+    }
+    out
+}
+
+/// The protected ranges (frames of the analysed motion, disjoint, sorted), in two tiers.
+///
+/// Top ([`DISTINCTIVE_PRIORITY`] plus a nearest-repeat distance): the distinctive `windows`,
+/// and the core of every unique segment of `timeline`: its span from the first to the last
+/// distinctive window it overlaps, scored by the least distinctive of them. A figure is played
+/// whole: a spin repeats within itself, so its middle is not distinctive, yet cutting it would
+/// break the figure. Second ([`UNIQUE_PRIORITY`] plus the segment's score): the rest of the
+/// unique segments (with `follow_through` frames added), which are rare by motif but resemble
+/// something else in the clip; they go first when the target is too short.
 fn protected_ranges(
     timeline: &Timeline,
-    windows: &[Range<usize>],
+    windows: &[SourceWindow],
     follow_through: usize,
 ) -> Vec<ScoredRange> {
     let frames = timeline.num_frames;
-    let unique = merge(
-        timeline
-            .segments
+    let distinctive: Vec<ScoredRange> = windows
+        .iter()
+        .map(|w| ScoredRange {
+            range: w.start_frame.min(frames)..w.end_frame.min(frames),
+            score: DISTINCTIVE_PRIORITY + w.nearest_repeat.max(0.0),
+        })
+        .filter(|r| !r.range.is_empty())
+        .collect();
+    let mut top = distinctive.clone();
+    let mut second = Vec::new();
+    for segment in timeline.segments.iter().filter(|s| s.kind == SegmentLabel::Unique) {
+        let range = segment.start_frame..(segment.end_frame + follow_through).min(frames);
+        let overlapping: Vec<&ScoredRange> = distinctive
             .iter()
-            .filter(|s| s.kind == SegmentLabel::Unique)
-            .map(|s| ScoredRange {
-                range: s.start_frame..(s.end_frame + follow_through).min(frames),
-                score: s.score + UNIQUE_PRIORITY,
-            })
-            .collect(),
-    );
-    let window_ranges = merge(
-        windows
-            .iter()
-            .map(|w| {
-                let score = timeline
-                    .scores
-                    .get(w.start..w.end.min(timeline.scores.len()))
-                    .map_or(0.0, |s| s.iter().copied().fold(0.0, f32::max));
-                ScoredRange { range: w.clone(), score }
-            })
-            .collect(),
-    );
-    let mut out = unique.clone();
-    for window in window_ranges {
-        // Subtract the unique ranges from the window; keep the pieces left over.
-        let mut start = window.range.start;
-        for u in &unique {
-            if u.range.end <= start || u.range.start >= window.range.end {
-                continue;
+            .filter(|w| w.range.start < range.end && range.start < w.range.end)
+            .collect();
+        if let (Some(first), Some(last)) = (overlapping.first(), overlapping.last()) {
+            let core = first.range.start.max(range.start)..last.range.end.min(range.end);
+            let score = overlapping.iter().map(|w| w.score).fold(f32::INFINITY, f32::min);
+            if !core.is_empty() {
+                top.push(ScoredRange { range: core, score });
             }
-            if u.range.start > start {
-                out.push(ScoredRange { range: start..u.range.start, score: window.score });
-            }
-            start = start.max(u.range.end);
         }
-        if start < window.range.end {
-            out.push(ScoredRange { range: start..window.range.end, score: window.score });
+        second.push(ScoredRange { range, score: UNIQUE_PRIORITY + segment.score });
+    }
+    let top = merge(top);
+    let mut out = top.clone();
+    for segment in merge(second) {
+        for range in subtract(segment.range.clone(), &top) {
+            out.push(ScoredRange { range, score: segment.score });
         }
     }
     out.sort_by_key(|r| r.range.start);
@@ -325,11 +349,8 @@ pub(crate) fn retime_content(
     let frames = motion.num_frames();
     progress(Progress { stage: "analysis", fraction: 0.0 });
     let timeline = analyze(motion, &config.analysis, codebook)?;
-    let windows: Vec<Range<usize>> = if config.protect_distinctive {
+    let windows: Vec<SourceWindow> = if config.protect_distinctive {
         distinctive_windows(motion, &config.distinctive)?
-            .into_iter()
-            .map(|w| w.start_frame..w.end_frame)
-            .collect()
     } else {
         Vec::new()
     };
@@ -347,10 +368,16 @@ pub(crate) fn retime_content(
         drop: &drop,
         body,
     };
-    // Relax step by step rather than fail: all protections, then only the unique segments, then
-    // none; a clip whose cut points allow no plan at all is synthesized by patches instead.
+    // Relax step by step rather than fail: all protections, then only the highest tier (the
+    // distinctive windows, or the unique segments when there are none), then none; a clip whose
+    // cut points allow no plan at all is synthesized by patches instead.
+    let top = if protected.iter().any(|r| r.score >= DISTINCTIVE_PRIORITY) {
+        DISTINCTIVE_PRIORITY
+    } else {
+        UNIQUE_PRIORITY
+    };
     let unique_only: Vec<ScoredRange> =
-        protected.iter().filter(|r| r.score >= UNIQUE_PRIORITY).cloned().collect();
+        protected.iter().filter(|r| r.score >= top).cloned().collect();
     // Looser cut points (more candidates, shorter runs) before giving up a unique segment.
     let loose = PlanConfig {
         cost_percentile: (config.plan.cost_percentile * 2.0).min(100.0),
@@ -364,15 +391,22 @@ pub(crate) fn retime_content(
         (&unique_only, &loose),
         (&[], &config.plan),
     ];
-    // A plan that had to drop a unique segment is kept only if no looser protection does better.
-    let unique_kept = |plan: &Plan| -> usize {
+    // A plan that had to drop protected frames is kept only if no looser protection does better:
+    // kept frames of the top tier first, then of the unique segments.
+    let kept_in = |plan: &Plan, low: f32, high: f32| -> usize {
         plan.segments
             .iter()
-            .filter(|s| s.score >= UNIQUE_PRIORITY && s.fate == plan::SegmentFate::Kept)
+            .filter(|s| s.score >= low && s.score < high && s.fate == plan::SegmentFate::Kept)
             .map(|s| s.range.len())
             .sum()
     };
-    let unique_total: usize = unique_only.iter().map(|r| r.range.len()).sum();
+    let unique_kept = |plan: &Plan| -> (usize, usize) {
+        (kept_in(plan, top, f32::INFINITY), kept_in(plan, UNIQUE_PRIORITY, top))
+    };
+    let total_in = |low: f32, high: f32| -> usize {
+        protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
+    };
+    let unique_total = (total_in(top, f32::INFINITY), total_in(UNIQUE_PRIORITY, top));
     let mut best: Option<(Plan, Vec<ScoredRange>)> = None;
     let mut failures = Vec::new();
     for (ranges, plan_config) in attempts {
@@ -385,7 +419,11 @@ pub(crate) fn retime_content(
                 if kept >= unique_total {
                     break;
                 }
-                failures.push(format!("{} of {unique_total} unique frames kept", kept));
+                failures.push(format!(
+                    "{} of {} protected frames kept",
+                    kept.0 + kept.1,
+                    unique_total.0 + unique_total.1
+                ));
             }
             Err(
                 error @ (plan::PlanError::Infeasible { .. }

@@ -13,6 +13,7 @@
 
 pub mod cleanup;
 pub mod content;
+mod detail;
 pub mod matrix;
 pub mod patch;
 pub mod pipeline;
@@ -23,6 +24,6 @@ pub mod target;
 pub mod timemap;
 
 pub use matrix::MatrixRef;
-pub use pipeline::{Method, RetimeConfig, RetimeError, Retimed, retime};
+pub use pipeline::{Method, RetimeConfig, RetimeError, Retimed, retime, retime_external};
 pub use target::{TargetError, TargetLength};
 pub use timemap::TimeMap;

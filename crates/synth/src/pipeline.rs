@@ -17,8 +17,9 @@ use mosum_motion::resample::resample_to_frame_time;
 use mosum_motion::{Motion, MotionError};
 use serde::{Deserialize, Serialize};
 
-use crate::cleanup::{CleanupConfig, CleanupError, CleanupReport, SourceStats, clean_up};
+use crate::cleanup::{CleanupConfig, CleanupError, CleanupReport, SourceStats, clean_up_keeping};
 use crate::content::{ContentConfig, ContentReport, retime_content};
+use crate::detail;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
 use crate::plan::PlanError;
@@ -126,6 +127,15 @@ pub enum RetimeError {
     /// An impossible shape (a bug, reported rather than panicking).
     #[error("internal error: {0}")]
     Internal(&'static str),
+    /// A synthesizing method from another crate ([`retime_external`]) failed.
+    #[error("{method}")]
+    External {
+        /// The method's name.
+        method: String,
+        /// What went wrong.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }
 
 /// Wall time of one stage, in seconds.
@@ -211,7 +221,7 @@ pub fn retime(
             from_time_map(motion, map, target, watch)
         }
         Method::Patch(_) | Method::Content(_) => {
-            synthesize(motion, target, config, codebook, progress)
+            synthesize(motion, target, config, codebook, progress, None)
         }
     }
 }
@@ -276,6 +286,7 @@ fn synthesize(
     config: &RetimeConfig,
     codebook: Option<&Codebook>,
     progress: &mut dyn FnMut(Progress),
+    mut external: Option<(&str, &mut ExternalSynthesis<'_>)>,
 ) -> Result<Retimed, RetimeError> {
     let mut watch = Stopwatch::new();
     let internal = if motion.fps() > MAX_NATIVE_FPS {
@@ -285,13 +296,18 @@ fn synthesize(
     };
     // Input frames per internal frame.
     let stride = internal.frame_time_secs() / motion.frame_time_secs();
-    let internal_target = ((target as f64 * motion.frame_time_secs() / internal.frame_time_secs())
-        .round() as usize)
-        .max(1);
+    // Output frame j sits at internal time j / stride, so the result plays at the input's speed
+    // exactly (kept stretches are exact copies); enough internal frames to cover the last one.
+    let internal_target =
+        (target.saturating_sub(1) as f64 / stride - 1e-6).ceil().max(0.0) as usize + 1;
     watch.lap("resample input");
     let features = encode(&internal, &config.features)?;
     watch.lap("encode");
     let synthesized = match &config.method {
+        _ if external.is_some() => {
+            let (name, run) = external.take().ok_or(RetimeError::Internal("external method"))?;
+            synthesize_external(&features, internal_target, internal.num_frames(), name, run)?
+        }
         Method::Patch(patch_config) => {
             synthesize_patch(&features, internal_target, patch_config, config.seed, progress)?
         }
@@ -336,20 +352,23 @@ fn synthesize(
     };
     watch.lap("synthesize");
     // Back to exactly `target` frames at the input's frame time.
-    let out_map = even_times(target, (internal_target - 1) as f64);
+    let last = internal_target.saturating_sub(1) as f64;
+    let out_map = TimeMap::new((0..target).map(|j| (j as f64 / stride).min(last)).collect());
     let mut output = apply_to_motion(&out_map, &synthesized.motion)?
         .with_frame_time(motion.frame_time_secs())?;
     let nearest = |t: f64, len: usize| (t.round() as usize).min(len.saturating_sub(1));
-    let internal_times = synthesized.times.times();
-    let time_map = TimeMap::new(
-        out_map
-            .times()
-            .iter()
-            .map(|&t| {
-                internal_times.get(nearest(t, internal_times.len())).map_or(0.0, |s| s * stride)
-            })
-            .collect(),
+    let meta = features.meta();
+    let restored = detail::restore(
+        &mut output,
+        motion,
+        &internal,
+        &synthesized.motion,
+        synthesized.times.times(),
+        out_map.times(),
+        stride,
+        meta.body.up.unit(),
     );
+    let time_map = restored.times;
     let num_feet = synthesized.contacts.num_feet();
     let mut labels = Vec::with_capacity(target * num_feet);
     for &t in out_map.times() {
@@ -360,12 +379,18 @@ fn synthesize(
     let contacts = Contacts::from_labels(target, num_feet, labels)
         .ok_or(RetimeError::Internal("contact labels shape"))?;
     watch.lap("resample output");
-    let meta = features.meta();
     let source_contacts =
         Contacts::compute(motion, &meta.body, &meta.feet, &ContactConfig::default())?;
     let stats = SourceStats::measure(motion, &meta.body, &meta.feet, &source_contacts);
-    let cleanup =
-        clean_up(&mut output, &contacts, &meta.body, &meta.feet, &stats, &config.cleanup)?;
+    let cleanup = clean_up_keeping(
+        &mut output,
+        &contacts,
+        &meta.body,
+        &meta.feet,
+        &stats,
+        &config.cleanup,
+        &restored.faithful,
+    )?;
     watch.lap("clean-up");
     Ok(Retimed {
         motion: output,
@@ -377,6 +402,50 @@ fn synthesize(
         cleanup: Some(cleanup),
         content: synthesized.content,
         fallback: synthesized.fallback,
+    })
+}
+
+/// A synthesizing method from another crate (for example a learned model of `mosum-neural`):
+/// given the features of the input at the synthesis rate and a length in frames at that rate,
+/// it answers with exactly that many rows in the same layout and normalization.
+pub type ExternalSynthesis<'a> = dyn FnMut(&FeatureMatrix, usize) -> Result<FeatureMatrix, Box<dyn std::error::Error + Send + Sync>>
+    + 'a;
+
+/// Retimes `motion` with an external synthesizing method `run` named `method`, through the
+/// same steps as [`Method::Patch`]: resample to about [`SYNTHESIS_FPS`], encode with
+/// `config.features`, synthesize, decode, bring back to exactly `config.target` frames at the
+/// input's frame time, and clean up with `config.cleanup` (feet, floor, translation).
+/// `config.method` is not used. The result's time map is the even map over the source (an
+/// external method reports no source times).
+pub fn retime_external(
+    motion: &Motion,
+    config: &RetimeConfig,
+    method: &str,
+    run: &mut ExternalSynthesis<'_>,
+) -> Result<Retimed, RetimeError> {
+    let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
+    synthesize(motion, target, config, None, &mut |_| {}, Some((method, run)))
+}
+
+fn synthesize_external(
+    features: &FeatureMatrix,
+    target: usize,
+    source_frames: usize,
+    method: &str,
+    run: &mut ExternalSynthesis<'_>,
+) -> Result<Synthesized, RetimeError> {
+    let rows = run(features, target)
+        .map_err(|source| RetimeError::External { method: method.to_string(), source })?;
+    if rows.num_frames() != target || rows.num_channels() != features.num_channels() {
+        return Err(RetimeError::Internal("the external method returned another shape"));
+    }
+    Ok(Synthesized {
+        motion: decode(&rows)?,
+        contacts: decode_contacts(&rows),
+        times: even_times(target, source_frames.saturating_sub(1) as f64),
+        patch_stats: None,
+        content: None,
+        fallback: None,
     })
 }
 

@@ -8,11 +8,12 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use mosum_analysis::Codebook;
+use mosum_motion::Motion;
 use mosum_synth::content::ContentConfig;
 use mosum_synth::patch::{PatchConfig, PatchInit, SearchMode};
 use mosum_synth::plan::UserRange;
 use mosum_synth::seam::SeamConfig;
-use mosum_synth::{Method, RetimeConfig, TargetLength, retime};
+use mosum_synth::{Method, RetimeConfig, Retimed, TargetLength, retime};
 use serde_json::json;
 
 use crate::args::{ContentArgs, FitArgs, LengthArgs, MethodArg, PatchArgs, SearchArg};
@@ -31,22 +32,12 @@ pub(crate) fn fit_one(
     bar: &ProgressBar,
 ) -> Result<(serde_json::Value, usize)> {
     let run_started = Instant::now();
-    let retimed = retime(&loaded.motion, config, codebook, &mut |p| {
-        bar.set_message(p.stage);
-        bar.set_position((p.fraction * 1000.0) as u64);
-    })
-    .with_context(|| format!("{}: cannot retime", loaded.name))?;
-    if let Some(reason) = &retimed.fallback {
-        bar.suspend(|| eprintln!("warning: {}: used {reason}", loaded.name));
-    }
+    let retimed = retime_with_bar(loaded, config, codebook, bar)?;
     let layout_started = Instant::now();
-    let file =
-        loaded.file.with_motion_copying(&retimed.motion, &retimed.copies).with_context(|| {
-            format!("{}: cannot write the result in the input's layout", loaded.name)
-        })?;
+    let bytes = to_input_layout(loaded, &retimed.motion, &retimed.copies)?;
     let layout_secs = layout_started.elapsed().as_secs_f64();
     let write_started = Instant::now();
-    plan.write(mosum_bvh::write(&file).as_bytes())?;
+    plan.write(bytes.as_bytes())?;
     let write_secs = write_started.elapsed().as_secs_f64();
     let record = json!({
         "output": plan.path().display().to_string(),
@@ -69,6 +60,49 @@ pub(crate) fn fit_one(
         "source_times": retimed.time_map.times(),
     });
     Ok((record, retimed.motion.num_frames()))
+}
+
+/// Retimes one loaded motion, driving `bar` and warning (above it) when the method fell back.
+pub(crate) fn retime_with_bar(
+    loaded: &Loaded,
+    config: &RetimeConfig,
+    codebook: Option<&Codebook>,
+    bar: &ProgressBar,
+) -> Result<Retimed> {
+    let retimed = retime(&loaded.motion, config, codebook, &mut |p| {
+        bar.set_message(p.stage);
+        bar.set_position((p.fraction * 1000.0) as u64);
+    })
+    .with_context(|| format!("{}: cannot retime", loaded.name))?;
+    if let Some(reason) = &retimed.fallback {
+        bar.suspend(|| eprintln!("warning: {}: used {reason}", loaded.name));
+    }
+    Ok(retimed)
+}
+
+/// A result as BVH text in the input's own layout (skeleton, channel lists, frame time);
+/// `copies` names the output frames that copy a source frame unchanged (written bit-exactly).
+pub(crate) fn to_input_layout(
+    loaded: &Loaded,
+    motion: &Motion,
+    copies: &[Option<usize>],
+) -> Result<String> {
+    let file = loaded.file.with_motion_copying(motion, copies).with_context(|| {
+        format!("{}: cannot write the result in the input's layout", loaded.name)
+    })?;
+    Ok(mosum_bvh::write(&file))
+}
+
+/// The retiming config of one run: the user's length, a method and a seed, default features
+/// and clean-up.
+pub(crate) fn retime_config(length: &LengthArgs, method: Method, seed: u64) -> RetimeConfig {
+    RetimeConfig {
+        target: target(length),
+        method,
+        features: Default::default(),
+        cleanup: Default::default(),
+        seed,
+    }
 }
 
 /// The one length the user gave (clap guarantees exactly one).
@@ -149,11 +183,20 @@ pub(crate) fn method(args: &FitArgs) -> Result<Method> {
     if args.method != MethodArg::Content && content_flags {
         bail!("--keep, --drop, --codebook, --no-polish and --unique-only need --method content");
     }
-    Ok(match args.method {
+    method_config(args.method, &args.patch, content)
+}
+
+/// Maps one method and its flags onto the library's config (shared by `fit` and `compare`).
+pub(crate) fn method_config(
+    method: MethodArg,
+    patch: &PatchArgs,
+    content: &ContentArgs,
+) -> Result<Method> {
+    Ok(match method {
         MethodArg::Content => Method::Content(Box::new(content_config(content)?)),
         MethodArg::Resample => Method::Resample,
         MethodArg::Seam => Method::Seam(SeamConfig::default()),
-        MethodArg::Patch => Method::Patch(patch_config(&args.patch)?),
+        MethodArg::Patch => Method::Patch(patch_config(patch)?),
     })
 }
 
@@ -194,6 +237,10 @@ pub(crate) fn progress_bar(ui: &Ui, label: &str) -> ProgressBar {
 }
 
 pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
+    #[cfg(feature = "neural")]
+    if let Some(model) = &args.model {
+        return super::fit_model::run(args, model, ui);
+    }
     if let Some(folder) = args.input.input.as_deref().filter(|p| p.is_dir()) {
         return super::batch::run(args, folder, ui);
     }
@@ -218,13 +265,7 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
     let read_secs = started.elapsed().as_secs_f64();
     let mut runs = Vec::with_capacity(plans.len());
     for (plan, seed) in &plans {
-        let config = RetimeConfig {
-            target: target(&args.length),
-            method: method.clone(),
-            features: Default::default(),
-            cleanup: Default::default(),
-            seed: *seed,
-        };
+        let config = retime_config(&args.length, method.clone(), *seed);
         let bar = progress_bar(ui, method.name());
         let (record, frames) = fit_one(&loaded, &config, codebook.as_ref(), plan, &bar)?;
         bar.finish_and_clear();

@@ -1,12 +1,20 @@
 //! The subcommands, one module each, and what they share: messages to the user.
 
 mod analyze;
+#[cfg(feature = "neural")]
+mod bench_models;
 mod batch;
+mod compare;
 mod demo;
 mod eval;
 mod fit;
+#[cfg(feature = "neural")]
+mod fit_model;
 mod info;
 mod render;
+#[cfg(feature = "neural")]
+mod train;
+mod view;
 
 use anyhow::Result;
 
@@ -45,5 +53,11 @@ pub(crate) fn run(command: Command, ui: &Ui) -> Result<()> {
         Command::Codebook(args) => analyze::codebook(&args, ui),
         Command::Eval(args) => eval::run(&args, ui),
         Command::Render(args) => render::run(&args, ui),
+        Command::Compare(args) => compare::run(&args, ui),
+        Command::View(args) => view::run(&args, ui),
+        #[cfg(feature = "neural")]
+        Command::Train(args) => train::run(&args, ui),
+        #[cfg(feature = "neural")]
+        Command::BenchModels(args) => bench_models::run(&args, ui),
     }
 }

@@ -21,6 +21,9 @@ pub enum TranslationMode {
     Off,
 }
 
+/// Longest ease, frames: [`CleanupConfig::ease_frames`] saturates here.
+pub const MAX_EASE_FRAMES: usize = 1 << 24;
+
 /// Settings of [`super::clean_up`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -63,10 +66,18 @@ impl CleanupConfig {
         Ok(())
     }
 
-    /// The ease length in whole frames at `frame_time_secs` seconds per frame.
+    /// The ease length in whole frames at `frame_time_secs` seconds per frame, at most
+    /// [`MAX_EASE_FRAMES`] (an absurd frame time such as 1e-300 s must not overflow the
+    /// frame arithmetic).
     pub fn ease_frames(&self, frame_time_secs: f64) -> usize {
         let frames = self.ease_secs / frame_time_secs;
-        if frames.is_finite() && frames > 0.0 { frames.round() as usize } else { 0 }
+        if frames.is_finite() && frames > 0.0 {
+            (frames.round() as usize).min(MAX_EASE_FRAMES)
+        } else if frames > 0.0 {
+            MAX_EASE_FRAMES
+        } else {
+            0
+        }
     }
 }
 

@@ -142,7 +142,9 @@ fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
     out
 }
 
-/// Eased pins of foot joint `joint`.
+/// Eased pins of foot joint `joint`. A run that overlaps frames marked in `keep` (copies of the
+/// source) leaves those frames where they are and pins its other frames to where the foot is
+/// at the nearest kept frame of the run; any other run is pinned to its mean position.
 fn pins(
     positions: &JointPositions,
     joint: usize,
@@ -150,6 +152,7 @@ fn pins(
     body: &BodyFrame,
     floor: f64,
     ease_frames: usize,
+    keep: &[bool],
 ) -> Pins {
     let n = positions.num_frames();
     let mut weight = vec![0.0; n];
@@ -161,9 +164,40 @@ fn pins(
         let lift = (floor - body.height(mean)).max(0.0);
         let target = mean + body.up.unit() * lift;
         inside[start..end].fill(Some(target));
+        let is_kept = |f: usize| keep.get(f).copied().unwrap_or(false);
+        if (start..end).any(is_kept) {
+            // Nearest kept frame of the run: the last one before, or the first one after.
+            let mut previous = vec![None; end - start];
+            let mut last = None;
+            for frame in start..end {
+                if is_kept(frame) {
+                    last = Some(frame);
+                }
+                previous[frame - start] = last;
+            }
+            let mut next = None;
+            for frame in (start..end).rev() {
+                if is_kept(frame) {
+                    next = Some(frame);
+                }
+                let nearest = match (previous[frame - start], next) {
+                    (Some(p), Some(n)) => {
+                        if frame - p <= n - frame {
+                            p
+                        } else {
+                            n
+                        }
+                    }
+                    (Some(p), None) => p,
+                    (None, Some(n)) => n,
+                    (None, None) => frame,
+                };
+                inside[frame] = Some(positions.at(nearest, joint));
+            }
+        }
         // The correction at the run's first and last frame, faded out over the swing.
-        let before = target - positions.at(start, joint);
-        let after = target - positions.at(end - 1, joint);
+        let before = inside[start].unwrap_or(target) - positions.at(start, joint);
+        let after = inside[end - 1].unwrap_or(target) - positions.at(end - 1, joint);
         for frame in start.saturating_sub(ease_frames)..start {
             let w = ease((start - frame) as f64 / (ease_frames + 1) as f64);
             weight[frame] += w;
@@ -195,7 +229,9 @@ pub(crate) struct PinOutcome {
     pub(crate) unreached: usize,
 }
 
-/// Pins every contact run of the pinnable legs.
+/// Pins every contact run of the pinnable legs, except runs that lie wholly inside frames
+/// marked in `keep` (one entry per frame, or empty).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn pin(
     motion: &mut Motion,
     legs: &[Leg],
@@ -204,16 +240,20 @@ pub(crate) fn pin(
     body: &BodyFrame,
     floors: &[f64],
     ease_frames: usize,
+    keep: &[bool],
 ) -> PinOutcome {
     let positions = JointPositions::compute(motion);
     let mut outcome = PinOutcome::default();
     let mut leg_pins = Vec::with_capacity(legs.len());
     for leg in legs {
         let mut make = |foot: usize| {
-            let foot_runs = runs(contacts, foot);
+            let mut foot_runs = runs(contacts, foot);
+            if !keep.is_empty() {
+                foot_runs.retain(|&(start, end)| !keep[start..end].iter().all(|&k| k));
+            }
             outcome.runs += foot_runs.len();
             let joint = feet.joints[foot].joint;
-            pins(&positions, joint, &foot_runs, body, floors[foot], ease_frames)
+            pins(&positions, joint, &foot_runs, body, floors[foot], ease_frames, keep)
         };
         let ankle = make(leg.ankle);
         let toe = leg.toe.map(&mut make);

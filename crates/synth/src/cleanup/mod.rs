@@ -30,7 +30,7 @@ use mosum_features::{BodyFrame, Contacts, FootJoints};
 use mosum_motion::Motion;
 use serde::Serialize;
 
-pub use config::{CleanupConfig, TranslationMode};
+pub use config::{CleanupConfig, MAX_EASE_FRAMES, TranslationMode};
 pub use measure::{JointPositions, Travel};
 pub use stats::{
     LOCOMOTION_MIN_NET_BODY_HEIGHTS, LOCOMOTION_MIN_NET_SPEED, LOCOMOTION_MIN_STRAIGHTNESS,
@@ -162,7 +162,30 @@ pub fn clean_up(
     source: &SourceStats,
     config: &CleanupConfig,
 ) -> Result<CleanupReport, CleanupError> {
+    clean_up_keeping(result, contacts, body, feet, source, config, &[])
+}
+
+/// [`clean_up`], leaving alone the frames marked in `keep` (exact copies of the source, whose
+/// feet do what the source's did): translation control moves each run of them rigidly, a
+/// contact run wholly inside them is not pinned, and one that overlaps them is pinned where
+/// the copied frames have the foot. `keep` has one entry per result frame, or is empty.
+pub fn clean_up_keeping(
+    result: &mut Motion,
+    contacts: &Contacts,
+    body: &BodyFrame,
+    feet: &FootJoints,
+    source: &SourceStats,
+    config: &CleanupConfig,
+    keep: &[bool],
+) -> Result<CleanupReport, CleanupError> {
     config.validate()?;
+    if !keep.is_empty() && keep.len() != result.num_frames() {
+        return Err(CleanupError::Shape {
+            what: "kept frames",
+            expected: result.num_frames(),
+            found: keep.len(),
+        });
+    }
     check_shapes(result, contacts, feet, source)?;
     let before = measures(result, contacts, body, feet, source);
     let translation = match config.translation {
@@ -173,8 +196,8 @@ pub fn clean_up(
         mode => mode,
     };
     let frames_translated = match translation {
-        TranslationMode::InPlace => translation::in_place(result, body, source),
-        TranslationMode::Locomotion => translation::locomotion(result, body, source),
+        TranslationMode::InPlace => translation::in_place(result, body, source, keep),
+        TranslationMode::Locomotion => translation::locomotion(result, body, source, keep),
         TranslationMode::Auto | TranslationMode::Off => 0,
     };
     let ease_frames = config.ease_frames(result.frame_time_secs());
@@ -182,7 +205,8 @@ pub fn clean_up(
     let (legs, feet_skipped) = feet::legs(result.skeleton(), feet);
     let mut pinned = feet::PinOutcome::default();
     if config.pin_feet {
-        pinned = feet::pin(result, &legs, feet, contacts, body, &source.foot_floors, ease_frames);
+        pinned =
+            feet::pin(result, &legs, feet, contacts, body, &source.foot_floors, ease_frames, keep);
     }
     let frames_lifted = if config.keep_above_floor {
         feet::keep_above_floor(result, &legs, feet, body, &source.foot_floors, ease_frames)

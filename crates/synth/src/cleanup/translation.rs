@@ -33,7 +33,13 @@ const LOCOMOTION_ROUNDS: usize = 8;
 const SCALE_RANGE: (f64, f64) = (0.2, 5.0);
 
 /// Keeps `motion`'s root inside the source's range; returns the number of frames changed.
-pub(crate) fn in_place(motion: &mut Motion, body: &BodyFrame, source: &SourceStats) -> usize {
+/// Frames marked in `keep` (one per frame, or empty) move only rigidly, see [`rigid_in_kept`].
+pub(crate) fn in_place(
+    motion: &mut Motion,
+    body: &BodyFrame,
+    source: &SourceStats,
+    keep: &[bool],
+) -> usize {
     let path = root_path(motion, body);
     if path.is_empty() {
         return 0;
@@ -60,11 +66,18 @@ pub(crate) fn in_place(motion: &mut Motion, body: &BodyFrame, source: &SourceSta
             soft_clamp(shifted, center, radius, margin)
         })
         .collect();
+    let corrected = rigid_in_kept(&path, &corrected, keep);
     write_path(motion, body, &path, &corrected)
 }
 
 /// Matches `motion`'s root travel per second to the source's; returns the frames changed.
-pub(crate) fn locomotion(motion: &mut Motion, body: &BodyFrame, source: &SourceStats) -> usize {
+/// Frames marked in `keep` (one per frame, or empty) move only rigidly, see [`rigid_in_kept`].
+pub(crate) fn locomotion(
+    motion: &mut Motion,
+    body: &BodyFrame,
+    source: &SourceStats,
+    keep: &[bool],
+) -> usize {
     let path = root_path(motion, body);
     let n = path.len();
     if n < 2 {
@@ -103,7 +116,70 @@ pub(crate) fn locomotion(motion: &mut Motion, body: &BodyFrame, source: &SourceS
     }
     let corrected: Vec<[f64; 2]> =
         smooth.iter().zip(&sway).map(|(s, w)| [s[0] + w[0], s[1] + w[1]]).collect();
+    let corrected = rigid_in_kept(&path, &corrected, keep);
     write_path(motion, body, &path, &corrected)
+}
+
+/// The corrected path with every run of `keep` frames moved rigidly: inside a run the
+/// correction (`corrected - path`) is replaced by its value at the run's middle, so a frame
+/// copied from the source keeps its steps exactly; between runs the correction takes up the
+/// difference linearly, so the path stays continuous. `keep` empty: `corrected` as it is.
+fn rigid_in_kept(path: &[[f64; 2]], corrected: &[[f64; 2]], keep: &[bool]) -> Vec<[f64; 2]> {
+    let n = path.len();
+    if keep.len() != n || !keep.iter().any(|&k| k) {
+        return corrected.to_vec();
+    }
+    let offset: Vec<[f64; 2]> =
+        path.iter().zip(corrected).map(|(p, c)| [c[0] - p[0], c[1] - p[1]]).collect();
+    let mut rigid = offset.clone();
+    // Constant offsets inside runs.
+    let mut runs = Vec::new();
+    let mut start = None;
+    for frame in 0..=n {
+        let on = frame < n && keep[frame];
+        match (on, start) {
+            (true, None) => start = Some(frame),
+            (false, Some(s)) => {
+                runs.push((s, frame));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    for &(s, e) in &runs {
+        let middle = offset[(s + e) / 2];
+        rigid[s..e].fill(middle);
+    }
+    // Between runs (and before the first, after the last): the original offset plus a linear
+    // ramp between the steps that fixing the runs made at the gap's two ends.
+    let mut gap_start = 0;
+    for index in 0..=runs.len() {
+        let gap_end = runs.get(index).map_or(n, |r| r.0);
+        if gap_start < gap_end {
+            let step = |frame: Option<usize>| -> [f64; 2] {
+                frame.map_or([0.0, 0.0], |f| {
+                    [rigid[f][0] - offset[f][0], rigid[f][1] - offset[f][1]]
+                })
+            };
+            let left = step(gap_start.checked_sub(1));
+            let right = step((gap_end < n).then_some(gap_end));
+            let (left, right) = match (gap_start == 0, gap_end == n) {
+                (true, false) => (right, right),
+                (false, true) => (left, left),
+                _ => (left, right),
+            };
+            let span = (gap_end - gap_start + 1) as f64;
+            for frame in gap_start..gap_end {
+                let u = (frame + 1 - gap_start) as f64 / span;
+                rigid[frame] = [
+                    offset[frame][0] + left[0] + u * (right[0] - left[0]),
+                    offset[frame][1] + left[1] + u * (right[1] - left[1]),
+                ];
+            }
+        }
+        gap_start = runs.get(index).map_or(n, |r| r.1);
+    }
+    path.iter().zip(&rigid).map(|(p, o)| [p[0] + o[0], p[1] + o[1]]).collect()
 }
 
 /// The nearest point to `p` in the disk of `radius` about `center`.
@@ -145,6 +221,29 @@ fn write_path(motion: &mut Motion, body: &BodyFrame, old: &[[f64; 2]], new: &[[f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn kept_runs_move_rigidly_and_the_path_stays_continuous() {
+        let path: Vec<[f64; 2]> = (0..40).map(|i| [i as f64, 0.0]).collect();
+        // A correction that grows along the path.
+        let corrected: Vec<[f64; 2]> = path.iter().map(|p| [p[0] * 1.5, p[0] * 0.1]).collect();
+        let mut keep = vec![false; 40];
+        keep[10..20].fill(true);
+        keep[30..36].fill(true);
+        let rigid = rigid_in_kept(&path, &corrected, &keep);
+        for run in [10..20, 30..36] {
+            let first = [rigid[run.start][0] - path[run.start][0], rigid[run.start][1]];
+            for f in run {
+                assert!((rigid[f][0] - path[f][0] - first[0]).abs() < 1e-12);
+                assert!((rigid[f][1] - first[1]).abs() < 1e-12);
+            }
+        }
+        // No step larger than the correction's own between neighbours plus the ramp.
+        for w in rigid.windows(2) {
+            assert!(distance(w[0], w[1]) < 3.0, "{w:?}");
+        }
+        assert_eq!(rigid_in_kept(&path, &corrected, &[]), corrected);
+    }
 
     #[test]
     fn soft_clamp_is_identity_inside_and_bounded_outside() {

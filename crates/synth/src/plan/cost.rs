@@ -65,6 +65,34 @@ impl PointClouds {
     fn frame(&self, frame: usize) -> &[[f32; 3]] {
         &self.points[frame * self.num_joints..(frame + 1) * self.num_joints]
     }
+
+    /// Number of frames.
+    pub(crate) fn num_frames(&self) -> usize {
+        self.num_frames
+    }
+
+    /// A copy of frames `range` (clamped to the clip).
+    pub(crate) fn slice(&self, range: std::ops::Range<usize>) -> PointClouds {
+        let end = range.end.min(self.num_frames);
+        let start = range.start.min(end);
+        let points = self.points[start * self.num_joints..end * self.num_joints].to_vec();
+        PointClouds { num_frames: end - start, num_joints: self.num_joints, points }
+    }
+
+    /// The transition cost between frames `a` and `b` computed directly (the windows of
+    /// `window` frames around each, aligned as in [`aligned_distance`]), body heights squared;
+    /// what [`TransitionCosts::cost`] gives at stride 1, for any pair of any clip.
+    pub(crate) fn window_distance(&self, a: usize, b: usize, window: usize) -> f64 {
+        if self.num_frames == 0 {
+            return 0.0;
+        }
+        let cloud = |frame: usize| -> Vec<[f64; 3]> {
+            window_frames(frame.min(self.num_frames - 1), window, self.num_frames)
+                .flat_map(|f| self.frame(f).iter().map(|p| p.map(f64::from)))
+                .collect()
+        };
+        aligned_distance(&cloud(a), &cloud(b))
+    }
 }
 
 /// The frames of the k-frame window around `frame` (clamped to the clip).

@@ -241,6 +241,8 @@ pub(crate) struct Context {
     pub(crate) stage: Vec<[f64; 2]>,
     /// Mean joint speed over its clip mean, minus 1.
     pub(crate) energy: Vec<f64>,
+    /// The joint point clouds the costs were computed from.
+    pub(crate) clouds: PointClouds,
 }
 
 impl Context {
@@ -261,10 +263,13 @@ impl Context {
         }
         let world = world_positions_all(motion);
         let joints = motion.num_joints();
-        let costs = costs_from_world(&world, joints, motion.fps(), input.body, config);
+        let clouds = PointClouds::new(&world, joints, input.body);
+        let costs = costs_from_clouds(&clouds, motion.fps(), config);
         let scale = 1.0 / input.body.body_height;
         let stage =
             (0..num_frames).map(|f| input.body.plane(motion.root_position(f)).map(|x| x * scale));
+        let energy = energy(&world, joints, num_frames);
+        drop(world);
         Ok(Context {
             num_frames,
             fps: motion.fps(),
@@ -272,8 +277,38 @@ impl Context {
             costs,
             uniqueness: rescale(input.uniqueness, num_frames),
             stage: stage.collect(),
-            energy: energy(&world, joints, num_frames),
+            energy,
+            clouds,
         })
+    }
+
+    /// The same clip restricted to frames `range` (frame 0 of the result is `range.start`),
+    /// with transition costs of its own: on a clip longer than `max_cost_frames` the costs of
+    /// the whole clip lie on a coarse grid, those of a short span at every frame. Uniqueness,
+    /// stage and energy keep the whole clip's scale.
+    pub(crate) fn span(&self, range: Range<usize>, config: &PlanConfig) -> Context {
+        let clouds = self.clouds.slice(range.clone());
+        let costs = costs_from_clouds(&clouds, self.fps, config);
+        Context {
+            num_frames: clouds.num_frames(),
+            fps: self.fps,
+            frames: self.frames,
+            costs,
+            uniqueness: self.uniqueness[range.clone()].to_vec(),
+            stage: self.stage[range.clone()].to_vec(),
+            energy: self.energy[range].to_vec(),
+            clouds,
+        }
+    }
+
+    /// Transition cost between frames `a` and `b`, body heights squared: from the table where
+    /// it has every frame, computed directly where the table is a coarse grid (long clips).
+    pub(crate) fn cut_cost(&self, a: usize, b: usize) -> f32 {
+        if self.costs.stride() == 1 {
+            self.costs.cost(a, b)
+        } else {
+            self.clouds.window_distance(a, b, self.frames.window) as f32
+        }
     }
 
     /// Squared floor distance, body heights squared, between the root at `a` and at `b`.
@@ -287,25 +322,13 @@ impl Context {
 /// threshold at `cost_percentile`, candidates at least one window apart.
 pub fn transition_costs(motion: &Motion, body: &BodyFrame, config: &PlanConfig) -> TransitionCosts {
     let world = world_positions_all(motion);
-    costs_from_world(&world, motion.num_joints(), motion.fps(), body, config)
+    let clouds = PointClouds::new(&world, motion.num_joints(), body);
+    costs_from_clouds(&clouds, motion.fps(), config)
 }
 
-fn costs_from_world(
-    world: &[mosum_motion::DVec3],
-    joints: usize,
-    fps: f64,
-    body: &BodyFrame,
-    config: &PlanConfig,
-) -> TransitionCosts {
+fn costs_from_clouds(clouds: &PointClouds, fps: f64, config: &PlanConfig) -> TransitionCosts {
     let window = config.frames(fps).window;
-    let clouds = PointClouds::new(world, joints, body);
-    TransitionCosts::compute(
-        &clouds,
-        window,
-        config.max_cost_frames,
-        config.cost_percentile,
-        window,
-    )
+    TransitionCosts::compute(clouds, window, config.max_cost_frames, config.cost_percentile, window)
 }
 
 /// Scores rescaled to 0..1 (min to max; all zero when constant or empty).

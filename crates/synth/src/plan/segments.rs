@@ -162,10 +162,16 @@ impl Protection {
 
     /// Drops the least unique kept segment that came from the analysis; false if none is left.
     pub(crate) fn drop_least_unique(&mut self) -> bool {
+        self.drop_least_unique_in(&(0..usize::MAX))
+    }
+
+    /// Like [`Protection::drop_least_unique`], among the segments inside `span`.
+    pub(crate) fn drop_least_unique_in(&mut self, span: &Range<usize>) -> bool {
         let least = self
             .segments
             .iter_mut()
             .filter(|s| s.fate == SegmentFate::Kept && s.origin == SegmentOrigin::Analysis)
+            .filter(|s| span.start <= s.range.start && s.range.end <= span.end)
             .min_by(|a, b| a.score.total_cmp(&b.score).then(b.range.start.cmp(&a.range.start)));
         match least {
             Some(s) => {
@@ -178,8 +184,17 @@ impl Protection {
 
     /// Indices of the segments dropped for length, most unique first.
     pub(crate) fn dropped_by_score(&self) -> Vec<usize> {
+        self.dropped_by_score_in(&(0..usize::MAX))
+    }
+
+    /// Like [`Protection::dropped_by_score`], among the segments inside `span`.
+    pub(crate) fn dropped_by_score_in(&self, span: &Range<usize>) -> Vec<usize> {
         let mut dropped: Vec<usize> = (0..self.segments.len())
             .filter(|&i| self.segments[i].fate == SegmentFate::DroppedForLength)
+            .filter(|&i| {
+                let range = &self.segments[i].range;
+                span.start <= range.start && range.end <= span.end
+            })
             .collect();
         dropped.sort_by(|&a, &b| self.segments[b].score.total_cmp(&self.segments[a].score));
         dropped

@@ -90,7 +90,7 @@ pub(crate) fn build(
         }
         let mut blend = 0;
         if let Some((from, to)) = pending_cut.take() {
-            let cost = f64::from(context.costs.cost(from + 1, to));
+            let cost = f64::from(context.cut_cost(from + 1, to));
             blend = blend_frames(context, config, cost).min(frames);
             cuts.push(Cut {
                 output_frame: output,

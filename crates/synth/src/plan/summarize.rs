@@ -26,13 +26,29 @@ const START: u32 = u32::MAX - 1;
 /// A route: the source runs played, in output order.
 pub(crate) type Route = Vec<Range<usize>>;
 
-/// The summary, dropping the least unique segments while the target cannot hold them.
+/// Which ends of a span the summary must play: a span that continues a previous one starts at
+/// its first frame, one that a later span continues ends at its last frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Pins {
+    start: bool,
+    end: bool,
+}
+
+/// The summary, dropping the least unique segments while the target cannot hold them. Clips
+/// whose whole table would exceed `max_dp_cells` are summarized span by span
+/// ([`summarize_spans`]).
 pub(crate) fn summarize_dropping(
     context: &Context,
     protection: &mut Protection,
     target: usize,
     config: &PlanConfig,
 ) -> Result<Route, PlanError> {
+    let s = context.num_frames;
+    let high = ((target as f64 * (1.0 + config.max_speed_slack)).floor() as usize).min(s);
+    let cells = s.saturating_mul(high + 1);
+    if cells > config.max_dp_cells {
+        return summarize_spans(context, protection, target, config, cells);
+    }
     let route = loop {
         if protection.kept_frames() <= target
             && let Some(route) = try_summary(context, protection, target, config)?
@@ -68,7 +84,213 @@ fn try_summary(
     target: usize,
     config: &PlanConfig,
 ) -> Result<Option<Route>, PlanError> {
-    summarize(context, &protection.protected_mask(), &protection.forbidden_mask(), target, config)
+    let (protected, forbidden) = (protection.protected_mask(), protection.forbidden_mask());
+    summarize(context, &protected, &forbidden, target, Pins::default(), config)
+}
+
+/// Summaries of long clips in bounded memory and linear time: the clip is cut into spans of
+/// about `max_cost_frames` frames (fewer when `max_dp_cells` is small) at boundaries in common,
+/// playable material; each span gets its share of the target (its protected frames plus its
+/// share of the common frames, by the common frames it has) and is summarized on its own, with
+/// per-frame transition costs of its own (the whole clip's lie on a coarse grid), dropping and
+/// restoring its own least unique segments. Consecutive spans join without a cut: the frames
+/// on both sides of a boundary are played. Cuts stay inside spans, so no jump skips more than
+/// about one span; order, protection and the speed slack hold as in the one-table summary.
+///
+/// Cost: O(S * L) time and O(L^2) memory for S frames and spans of L frames, against
+/// O(S * N) for the one table. `cells` is the size of that one table, for the error when no
+/// span length fits the limit.
+fn summarize_spans(
+    context: &Context,
+    protection: &mut Protection,
+    target: usize,
+    config: &PlanConfig,
+    cells: usize,
+) -> Result<Route, PlanError> {
+    let run = context.frames.min_run;
+    // Spans end up to 1.5 nominal lengths long; their tables stay within the limit.
+    let by_cells = ((config.max_dp_cells as f64).sqrt() / 1.5).floor() as usize;
+    let nominal = config.max_cost_frames.min(by_cells);
+    if nominal < 8 * run.max(context.frames.window) {
+        return Err(PlanError::TooLarge { cells, limit: config.max_dp_cells });
+    }
+    let infeasible = |reason: String| PlanError::Infeasible { target, reason };
+    while protection.kept_frames() > target {
+        if !protection.drop_least_unique() {
+            return Err(infeasible("the --keep ranges are longer than the target".into()));
+        }
+    }
+    let (protected, forbidden) = (protection.protected_mask(), protection.forbidden_mask());
+    let mut spans = span_bounds(&protected, &forbidden, run, nominal);
+    let mut shares = span_shares(&protected, &forbidden, &spans, target);
+    // A span without a summary of its share is merged with its neighbour (more cut points,
+    // room to shift frames between them) and planned again.
+    let longest = 3 * nominal;
+    let mut done: Vec<Route> = Vec::with_capacity(spans.len());
+    let mut index = 0;
+    while index < spans.len() {
+        let span = spans[index].clone();
+        let pins = Pins { start: index > 0, end: index + 1 < spans.len() };
+        let sub = context.span(span.clone(), config);
+        // Dropping a unique segment is the last resort: first merge with a neighbour while the
+        // merged span stays within `longest` frames and its table within the limit.
+        let neighbour =
+            if index + 1 < spans.len() { Some(index + 1) } else { index.checked_sub(1) };
+        let can_grow = neighbour.is_some_and(|other| {
+            let frames = span.len() + spans[other].len();
+            let share = shares[index] + shares[other];
+            let high = ((share as f64 * (1.0 + config.max_speed_slack)) as usize).min(frames);
+            frames <= longest && frames.saturating_mul(high + 1) <= config.max_dp_cells
+        });
+        let mut result =
+            summarize_span(&sub, protection, &span, shares[index], pins, false, config)?;
+        if result.is_none() && !can_grow {
+            result = summarize_span(&sub, protection, &span, shares[index], pins, true, config)?;
+        }
+        let merge_with = match result {
+            Some(runs) => {
+                done.push(
+                    runs.into_iter().map(|r| r.start + span.start..r.end + span.start).collect(),
+                );
+                index += 1;
+                continue;
+            }
+            None if !can_grow => {
+                return Err(infeasible(
+                    "the --keep ranges, or the clip's cut points, do not allow it".into(),
+                ));
+            }
+            None if index + 1 < spans.len() => index + 1,
+            None if index > 0 => {
+                done.pop();
+                index -= 1;
+                index + 1
+            }
+            None => {
+                return Err(infeasible(
+                    "the --keep ranges, or the clip's cut points, do not allow it".into(),
+                ));
+            }
+        };
+        spans[index].end = spans[merge_with].end;
+        shares[index] += shares[merge_with];
+        spans.remove(merge_with);
+        shares.remove(merge_with);
+    }
+    let mut route: Route = Vec::new();
+    for run in done.into_iter().flatten() {
+        match route.last_mut() {
+            Some(last) if last.end == run.start => last.end = run.end,
+            _ => route.push(run),
+        }
+    }
+    Ok(route)
+}
+
+/// One span's summary (frames of the span); with `drop`, dropping the least unique segments
+/// inside it while it cannot hold them and then restoring the most unique ones that fit.
+/// `None` if there is no summary of `share` frames (with `drop`: even without the span's
+/// droppable segments).
+#[allow(clippy::too_many_arguments)]
+fn summarize_span(
+    sub: &Context,
+    protection: &mut Protection,
+    span: &Range<usize>,
+    share: usize,
+    pins: Pins,
+    drop: bool,
+    config: &PlanConfig,
+) -> Result<Option<Route>, PlanError> {
+    let attempt = |protection: &Protection| -> Result<Option<Route>, PlanError> {
+        let protected = &protection.protected_mask()[span.clone()];
+        let forbidden = &protection.forbidden_mask()[span.clone()];
+        if protected.iter().filter(|p| **p).count() > share {
+            return Ok(None);
+        }
+        summarize(sub, protected, forbidden, share, pins, config)
+    };
+    let mut route = loop {
+        if let Some(route) = attempt(protection)? {
+            break route;
+        }
+        if !drop || !protection.drop_least_unique_in(span) {
+            return Ok(None);
+        }
+    };
+    for index in protection.dropped_by_score_in(span) {
+        protection.set_kept(index, true);
+        match attempt(protection)? {
+            Some(better) => route = better,
+            None => protection.set_kept(index, false),
+        }
+    }
+    Ok(Some(route))
+}
+
+/// Spans of about `nominal` frames covering `0..S`: each boundary is the frame nearest the
+/// ideal position with `run` free frames (neither protected nor forbidden) on each side, and
+/// every span is at least half the nominal length; without such a frame the span grows.
+pub(super) fn span_bounds(
+    protected: &[bool],
+    forbidden: &[bool],
+    run: usize,
+    nominal: usize,
+) -> Vec<Range<usize>> {
+    let s = protected.len();
+    let blocked = prefix((0..s).map(|f| f64::from(u8::from(protected[f] || forbidden[f]))));
+    let clear = |f: usize| f >= run && f + run <= s && blocked[f + run] - blocked[f - run] < 0.5;
+    let half = nominal / 2;
+    let mut spans = Vec::new();
+    let mut start = 0;
+    while start + nominal + half <= s {
+        let (low, high) = (start + half, s - half);
+        let ideal = start + nominal;
+        let boundary = (0..=(high - low))
+            .flat_map(|d| [ideal.checked_sub(d), ideal.checked_add(d)])
+            .flatten()
+            .filter(|f| (low..=high).contains(f))
+            .take_while(|f| f.abs_diff(ideal) <= high - low)
+            .find(|&f| clear(f));
+        let Some(boundary) = boundary else { break };
+        spans.push(start..boundary);
+        start = boundary;
+    }
+    spans.push(start..s);
+    spans
+}
+
+/// Frames of the target each span plays: its protected frames plus the common share
+/// `(target - protected) * common_in_span / common`, rounded by largest remainder so that the
+/// shares sum to `target` (which must hold every protected frame).
+pub(super) fn span_shares(
+    protected: &[bool],
+    forbidden: &[bool],
+    spans: &[Range<usize>],
+    target: usize,
+) -> Vec<usize> {
+    let count = |span: &Range<usize>, what: &dyn Fn(usize) -> bool| {
+        span.clone().filter(|&f| what(f)).count()
+    };
+    let kept: Vec<usize> = spans.iter().map(|r| count(r, &|f| protected[f])).collect();
+    let common: Vec<usize> =
+        spans.iter().map(|r| count(r, &|f| !protected[f] && !forbidden[f])).collect();
+    let (total_kept, total_common) = (kept.iter().sum::<usize>(), common.iter().sum::<usize>());
+    let wanted = target.saturating_sub(total_kept) as f64;
+    let ratio = if total_common > 0 { wanted / total_common as f64 } else { 0.0 };
+    let exact: Vec<f64> = common.iter().map(|&c| c as f64 * ratio).collect();
+    let mut shares: Vec<usize> =
+        kept.iter().zip(&exact).map(|(&k, &e)| k + e.floor() as usize).collect();
+    let mut order: Vec<usize> = (0..spans.len()).collect();
+    order.sort_by(|&a, &b| (exact[b] - exact[b].floor()).total_cmp(&(exact[a] - exact[a].floor())));
+    let mut missing = target.saturating_sub(shares.iter().sum());
+    for &index in order.iter().cycle().take(missing.min(spans.len() * 4)) {
+        if missing == 0 {
+            break;
+        }
+        shares[index] += 1;
+        missing -= 1;
+    }
+    shares
 }
 
 /// Prefix sums: `out[i] = sum of values[..i]`.
@@ -215,12 +437,14 @@ fn forbidden_runs(sums: &[f64]) -> Vec<Range<usize>> {
     runs
 }
 
-/// The cheapest summary of `target` frames, or `None` if none exists.
+/// The cheapest summary of `target` frames, or `None` if none exists; `pins` force it to start
+/// at frame 0 or end at the last frame.
 fn summarize(
     context: &Context,
     protected: &[bool],
     forbidden: &[bool],
     target: usize,
+    pins: Pins,
     config: &PlanConfig,
 ) -> Result<Option<Route>, PlanError> {
     let s = context.num_frames;
@@ -257,7 +481,8 @@ fn summarize(
             back[at] = from;
         }
     };
-    for b in 0..=s - run {
+    let last_start = if pins.start { 0 } else { s - run };
+    for b in 0..=last_start {
         if !Problem::any(&problem.protected, 0..b) && !Problem::any(&problem.forbidden, b..b + run)
         {
             let value = if b > 0 { problem.skip(0..b) } else { 0.0 } + problem.play[b + run]
@@ -282,7 +507,8 @@ fn summarize(
             }
         }
     }
-    let best = best_end(&problem, &cost, width, low..high + 1, target);
+    let ends = if pins.end { s - 1..s } else { 0..s };
+    let best = best_end(&problem, &cost, width, low..high + 1, target, ends);
     Ok(best.map(|(t, n)| backtrack(&back, width, run, t, n)))
 }
 
@@ -293,11 +519,12 @@ fn best_end(
     width: usize,
     counts: Range<usize>,
     target: usize,
+    ends: Range<usize>,
 ) -> Option<(usize, usize)> {
     let s = problem.context.num_frames;
     let w_slack = problem.config.weights.slack;
     let mut best: Option<(f64, usize, usize)> = None;
-    for t in 0..s {
+    for t in ends {
         if Problem::any(&problem.protected, t + 1..s) {
             continue;
         }

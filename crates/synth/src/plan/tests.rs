@@ -329,3 +329,59 @@ fn rendering_stays_natural_on_the_demo() {
         assert!(l2 <= 1.4 * slide, "{target}: sliding ratio {}", l2 / slide);
     }
 }
+
+#[test]
+fn long_clips_are_summarized_span_by_span_with_the_same_guarantees() {
+    // A table limit of 200 000 cells makes the demo (1140 frames, 570 or 800 output frames:
+    // 0.65 M or 0.96 M cells) too large for one table: it is planned in spans of about 300
+    // frames, joined without cuts.
+    let f = fixture();
+    let config = PlanConfig { max_dp_cells: 200_000, ..PlanConfig::default() };
+    for target in [570, 800] {
+        let p = plan(&input(f, &[], &[]), target, &config).unwrap();
+        assert_eq!(p.kind, PlanKind::Summary);
+        assert_eq!(p.time_map().len(), target);
+        assert_eq!(p.time_map().backward_steps(), 0, "target {target}: order is kept");
+        assert_eq!(p.message, None, "target {target}: every unique figure fits");
+        assert_unique_frames_once(f, &p);
+        assert!(!p.cuts.is_empty(), "target {target}: common material was cut");
+        for piece in &p.pieces {
+            assert!((piece.speed - 1.0).abs() <= 0.05 + 1e-9, "{piece:?}");
+        }
+        for cut in &p.cuts {
+            // Jumps stay inside a span: none skips more than 1.5 nominal spans (450 frames).
+            assert!(cut.to - cut.from <= 450, "{cut:?}");
+        }
+        let exact = plan(&input(f, &[], &[]), target, &PlanConfig::default()).unwrap();
+        assert_eq!(exact.time_map().len(), target);
+    }
+    // Without room for spans of a few runs, the table is refused as before.
+    let tiny = PlanConfig { max_dp_cells: 10_000, ..PlanConfig::default() };
+    assert!(matches!(
+        plan(&input(f, &[], &[]), 570, &tiny),
+        Err(PlanError::TooLarge { limit: 10_000, .. })
+    ));
+}
+
+#[test]
+fn span_boundaries_avoid_protected_frames_and_shares_sum_to_the_target() {
+    let s = 1000;
+    let mut protected = vec![false; s];
+    protected[180..260].iter_mut().for_each(|p| *p = true);
+    let forbidden = vec![false; s];
+    let spans = summarize::span_bounds(&protected, &forbidden, 15, 200);
+    assert_eq!(spans.first().map(|r| r.start), Some(0));
+    assert_eq!(spans.last().map(|r| r.end), Some(s));
+    for pair in spans.windows(2) {
+        assert_eq!(pair[0].end, pair[1].start);
+        let b = pair[0].end;
+        assert!((b - 15..b + 15).all(|f| !protected[f]), "boundary {b} is clear");
+        assert!(pair[0].len() >= 100);
+    }
+    let shares = summarize::span_shares(&protected, &forbidden, &spans, 500);
+    assert_eq!(shares.iter().sum::<usize>(), 500);
+    for (span, share) in spans.iter().zip(&shares) {
+        let kept = span.clone().filter(|&f| protected[f]).count();
+        assert!(*share >= kept, "{span:?} holds its protected frames");
+    }
+}

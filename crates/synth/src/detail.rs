@@ -1,0 +1,262 @@
+//! Input-rate detail for synthesized frames that copy the source.
+//!
+//! The synthesizing methods work at about 30 fps ([`crate::pipeline`]); a 120 fps input is
+//! resampled down, synthesized, and the result resampled back up. Where the result simply plays
+//! the source (the content method's kept stretches, or an order-keeping patch summary), that
+//! round trip smooths away what the input had between the 30 fps samples, so a "kept" figure is
+//! no longer an exact copy. This module puts the lost detail back: for every output frame that
+//! faithfully plays the source at a continuous source time `s` (input frames), it adds the
+//! residual between the input at `s` and the down-and-up-sampled input at `s`
+//! (`M(s) * U(s)^-1` for rotations, `M(s) - U(s)` for translations, the root's turned by the
+//! output's heading), faded in and out over a few frames so that nothing steps. The idea is the
+//! detail layer of a Laplacian pyramid (Burt and Adelson, 1983), applied in time.
+//!
+//! Frames at full weight are exact copies of the input (up to the root's planar placement), and
+//! [`Restored::faithful`] marks them so that the clean-up can leave them as the source had them.
+
+use mosum_motion::resample::sample;
+use mosum_motion::{DQuat, DVec3, Motion};
+
+use crate::timemap::TimeMap;
+
+/// Largest local rotation difference (radians) at which a synthesized frame still counts as
+/// playing the source at its source time.
+const FAITHFUL_ANGLE: f64 = 2e-3;
+/// Largest deviation of two consecutive synthesized frames' source-time step from 1 (a common
+/// stretch may play at up to +-5%) for the frames in between to be a continuous playback.
+const CONTINUITY: f64 = 0.1;
+/// Synthesis-rate frames over which the detail fades in after, and out before, a frame that
+/// does not play the source.
+const RAMP_FRAMES: f64 = 2.0;
+
+/// What [`restore`] made of the output's time map.
+#[derive(Clone, Debug)]
+pub(crate) struct Restored {
+    /// Source time of every output frame, in input frames: interpolated along continuous
+    /// playback, else the nearest synthesized frame's.
+    pub(crate) times: TimeMap,
+    /// (output frames,): whether the frame is an exact copy of the input at its source time
+    /// (full detail weight), so the clean-up should leave it as it is.
+    pub(crate) faithful: Vec<bool>,
+}
+
+/// Per synthesized frame, whether it plays `internal` (the source at the synthesis rate) at its
+/// source time `times[k]` (synthesis-rate frames): every local rotation within
+/// [`FAITHFUL_ANGLE`].
+fn plays_source(synthesized: &Motion, internal: &Motion, times: &[f64], up: DVec3) -> Vec<bool> {
+    let joints = internal.num_joints();
+    let mut rotations = vec![DQuat::IDENTITY; joints];
+    let mut translations = vec![DVec3::ZERO; internal.translated_joints().len()];
+    (0..synthesized.num_frames())
+        .map(|k| {
+            let Some(&time) = times.get(k) else { return false };
+            sample(internal, time, &mut rotations, &mut translations);
+            // The root's heading may differ (a placed piece); its other joints may not.
+            (1..joints)
+                .all(|j| synthesized.rotation(k, j).angle_between(rotations[j]) <= FAITHFUL_ANGLE)
+                && tilt_matches(synthesized.rotation(k, 0), rotations[0], up)
+        })
+        .collect()
+}
+
+/// Whether two root rotations differ by at most [`FAITHFUL_ANGLE`] apart from a turn about
+/// `up` (a piece placed with another heading): the swing part of `a * b^-1` about `up`.
+fn tilt_matches(a: DQuat, b: DQuat, up: DVec3) -> bool {
+    let h = a * b.inverse();
+    let along = up * h.xyz().dot(up);
+    let twist = DQuat::from_xyzw(along.x, along.y, along.z, h.w);
+    let length = twist.length();
+    let swing = if length > 1e-12 { h * (twist / length).inverse() } else { h };
+    swing.angle_between(DQuat::IDENTITY) <= FAITHFUL_ANGLE
+}
+
+/// Weight ramps: 1 inside runs of `ok` frames, falling linearly to 0 over [`RAMP_FRAMES`]
+/// towards a frame that is not ok (and at the clip's ends only if not ok there).
+fn ramp(ok: &[bool]) -> Vec<f64> {
+    let n = ok.len();
+    let mut distance = vec![f64::INFINITY; n];
+    let mut last = None;
+    for k in 0..n {
+        if !ok[k] {
+            last = Some(k);
+        }
+        if let Some(l) = last {
+            distance[k] = (k - l) as f64;
+        }
+    }
+    last = None;
+    for k in (0..n).rev() {
+        if !ok[k] {
+            last = Some(k);
+        }
+        if let Some(l) = last {
+            distance[k] = distance[k].min((l - k) as f64);
+        }
+    }
+    distance.iter().map(|&d| (d / RAMP_FRAMES).min(1.0)).collect()
+}
+
+/// Restores the input's detail in `output` (the synthesized motion resampled to the input's
+/// frame time) where it plays the source.
+///
+/// `input`: the source at its own rate; `internal`: the source at the synthesis rate, each frame
+/// `k` at input frame `k * stride`; `synthesized`: the method's result at the synthesis rate,
+/// with `synthesized_times` its source times (synthesis-rate frames); `out_times`: for every
+/// output frame, its time in synthesized frames; `up`: the world up axis (unit). With `stride <= 1` there is nothing to restore
+/// and only the time map is built.
+pub(crate) fn restore(
+    output: &mut Motion,
+    input: &Motion,
+    internal: &Motion,
+    synthesized: &Motion,
+    synthesized_times: &[f64],
+    out_times: &[f64],
+    stride: f64,
+    up: DVec3,
+) -> Restored {
+    let n = synthesized.num_frames().min(synthesized_times.len());
+    let ok = plays_source(synthesized, internal, synthesized_times, up);
+    let weight = ramp(&ok);
+    let continuous = |k: usize| {
+        k + 1 < n
+            && ok[k]
+            && ok[k + 1]
+            && (synthesized_times[k + 1] - synthesized_times[k] - 1.0).abs() <= CONTINUITY
+    };
+    let detail = stride > 1.0 + 1e-9 && input.num_frames() > 1;
+    let joints = input.num_joints();
+    let slots = input.translated_joints().len();
+    let (mut m_rot, mut u_rot) = (vec![DQuat::IDENTITY; joints], vec![DQuat::IDENTITY; joints]);
+    let (mut m_tr, mut u_tr) = (vec![DVec3::ZERO; slots], vec![DVec3::ZERO; slots]);
+    let mut times = Vec::with_capacity(out_times.len());
+    let mut faithful = Vec::with_capacity(out_times.len());
+    for (frame, &t) in out_times.iter().enumerate() {
+        if n == 0 {
+            times.push(0.0);
+            faithful.push(false);
+            continue;
+        }
+        let t = t.clamp(0.0, (n - 1) as f64);
+        let k = (t.floor() as usize).min(n - 1);
+        let f = t - k as f64;
+        let (source, w) = if f <= 1e-9 {
+            (synthesized_times[k], if ok[k] { weight[k] } else { 0.0 })
+        } else if continuous(k) {
+            let s = synthesized_times[k] + f * (synthesized_times[k + 1] - synthesized_times[k]);
+            (s, weight[k] + f * (weight[k + 1] - weight[k]))
+        } else {
+            let nearest = if f < 0.5 { k } else { (k + 1).min(n - 1) };
+            (synthesized_times[nearest], 0.0)
+        };
+        let source_input = source * stride;
+        times.push(source_input);
+        faithful.push(w >= 1.0 - 1e-9);
+        if !detail || w <= 0.0 || frame >= output.num_frames() {
+            continue;
+        }
+        sample(input, source_input, &mut m_rot, &mut m_tr);
+        sample(internal, source, &mut u_rot, &mut u_tr);
+        let heading = output.rotation(frame, 0) * u_rot[0].inverse();
+        for joint in 0..joints {
+            let residual = m_rot[joint] * u_rot[joint].inverse();
+            let residual = DQuat::IDENTITY.slerp(residual, w);
+            let current = output.rotation(frame, joint);
+            output.set_rotation(frame, joint, residual * current);
+        }
+        for (slot, &joint) in input.translated_joints().iter().enumerate() {
+            let mut residual = m_tr[slot] - u_tr[slot];
+            if slot == 0 {
+                residual = heading * residual;
+            }
+            let current = output.translation(frame, joint);
+            output.set_translation(frame, joint, current + w * residual);
+        }
+    }
+    Restored { times: TimeMap::new(times), faithful }
+}
+
+#[cfg(test)]
+mod tests {
+    use mosum_motion::demo::{DemoConfig, demo};
+    use mosum_motion::resample::resample_to_frame_time;
+
+    use super::*;
+    use crate::timemap::apply_to_motion;
+
+    /// The demo at 120 fps, with some high-frequency wobble so that 30 fps loses detail.
+    fn wobbly_120() -> Motion {
+        let base = demo(&DemoConfig::default()).motion;
+        let fine = resample_to_frame_time(&base, 1.0 / 120.0).unwrap();
+        let mut out = fine.clone();
+        for frame in 0..fine.num_frames() {
+            let wobble = DQuat::from_rotation_x(0.05 * (frame as f64 * 1.9).sin());
+            for joint in 1..fine.num_joints() {
+                out.set_rotation(frame, joint, wobble * fine.rotation(frame, joint));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_copied_stretch_comes_back_exactly_at_the_input_rate() {
+        let input = wobbly_120();
+        let internal = resample_to_frame_time(&input, 1.0 / 30.0).unwrap();
+        // The "method" plays internal frames 100..200, then jumps to 400..450.
+        let times: Vec<f64> = (100..200).chain(400..450).map(f64::from).collect();
+        let synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
+        let out_len = 4 * times.len() - 3;
+        let out_times: Vec<f64> = (0..out_len).map(|j| j as f64 / 4.0).collect();
+        let mut output = apply_to_motion(&TimeMap::new(out_times.clone()), &synthesized)
+            .unwrap()
+            .with_frame_time(input.frame_time_secs())
+            .unwrap();
+        let before = output.clone();
+        let restored = restore(
+            &mut output,
+            &input,
+            &internal,
+            &synthesized,
+            &times,
+            &out_times,
+            4.0,
+            DVec3::Y,
+        );
+        // Well inside the first stretch: exact copies of input frames 400 + j.
+        for j in [40usize, 100, 200, 300] {
+            let source = 400 + j;
+            assert!((restored.times.times()[j] - source as f64).abs() < 1e-9);
+            assert!(restored.faithful[j], "frame {j}");
+            for joint in 0..input.num_joints() {
+                let angle = output.rotation(j, joint).angle_between(input.rotation(source, joint));
+                assert!(angle < 1e-6, "frame {j} joint {joint}: {angle}");
+            }
+            let moved = (before.rotation(j + 1, 3).angle_between(input.rotation(source + 1, 3)))
+                + before.rotation(j + 2, 3).angle_between(input.rotation(source + 2, 3));
+            assert!(moved > 1e-4, "the round trip lost detail at {j}: {moved}");
+        }
+        // At the jump (output frame 396 = synthesized 99 -> 100): no detail, not faithful.
+        assert!(!restored.faithful[397]);
+        assert!(restored.faithful.iter().filter(|&&f| f).count() > 500);
+    }
+
+    #[test]
+    fn same_rate_only_builds_the_time_map() {
+        let internal = resample_to_frame_time(&wobbly_120(), 1.0 / 30.0).unwrap();
+        let times: Vec<f64> = (10..40).map(f64::from).collect();
+        let synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
+        let out_times: Vec<f64> = (0..30).map(f64::from).collect();
+        let mut output = synthesized.clone();
+        let restored = restore(
+            &mut output,
+            &internal,
+            &internal,
+            &synthesized,
+            &times,
+            &out_times,
+            1.0,
+            DVec3::Y,
+        );
+        assert_eq!(restored.times.times(), &times[..]);
+        assert_eq!(output.rotations(), synthesized.rotations());
+    }
+}
