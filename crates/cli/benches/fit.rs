@@ -17,6 +17,13 @@ struct Case {
     runs: usize,
     limit_secs: f64,
     limit_mib: f64,
+    /// The input's channel values as f64, MiB: the data size peak memory compares with.
+    data_mib: f64,
+}
+
+/// Size of `file`'s channel values as f64, MiB.
+fn data_mib(file: &BvhFile) -> f64 {
+    (file.values().len() * std::mem::size_of::<f64>()) as f64 / (1024.0 * 1024.0)
 }
 
 fn read(path: &Path) -> Option<BvhFile> {
@@ -107,6 +114,7 @@ fn main() {
     .iter()
     .filter_map(|name| read(&data.join(name)))
     .collect();
+    let daz_mib = daz_clips.first().map_or(0.0, data_mib);
     let mut cases = Vec::new();
     for method in ["content", "patch", "resample", "seam"] {
         for scale in ["0.5", "2"] {
@@ -118,6 +126,7 @@ fn main() {
                 // The content-aware default's goal is 1 s (analysis, plan and polish); the others 0.5 s.
                 limit_secs: if method == "content" { 1.0 } else { 0.5 },
                 limit_mib: 300.0,
+                data_mib: daz_mib,
             });
         }
     }
@@ -132,25 +141,46 @@ fn main() {
                     runs: 1,
                     limit_secs: 10.0,
                     limit_mib: 2048.0,
+                    data_mib: data_mib(&long),
                 });
             }
         }
     }
-    println!("| case | best wall s | median wall s | peak MiB | goal |");
-    println!("|---|---|---|---|---|");
+    // Huge inputs: 100 000 frames (a 14-minute clip at 120 fps, 55 minutes at 30 fps), read,
+    // analysed and summarized content-aware; memory a small multiple of the data.
+    for (stride, fps, limit_secs) in [(1, 120, 60.0), (4, 30, 240.0)] {
+        if let Some(huge) = long_clip(&daz_clips, 100_000, stride) {
+            let path = dir.path().join(format!("huge-{fps}.bvh"));
+            if std::fs::write(&path, mosum_bvh::write(&huge)).is_ok() {
+                let data = data_mib(&huge);
+                cases.push(Case {
+                    label: format!("4 Daz clips concatenated (100000 fr, {fps} fps) x0.5 content"),
+                    input: path,
+                    args: vec!["--scale".into(), "0.5".into()],
+                    runs: 1,
+                    limit_secs,
+                    limit_mib: 8.0 * data,
+                    data_mib: data,
+                });
+            }
+        }
+    }
+    println!("| case | best wall s | median wall s | peak MiB | data MiB | goal |");
+    println!("|---|---|---|---|---|---|");
     for case in &cases {
         match run_case(binary, case, dir.path()) {
             Some((best, median, peak)) => {
                 let ok = median < case.limit_secs && peak < case.limit_mib;
                 println!(
-                    "| {} | {best:.3} | {median:.3} | {peak:.0} | < {} s, < {} MiB: {} |",
+                    "| {} | {best:.3} | {median:.3} | {peak:.0} | {:.1} | < {} s, < {:.0} MiB: {} |",
                     case.label,
+                    case.data_mib,
                     case.limit_secs,
                     case.limit_mib,
                     if ok { "met" } else { "MISSED" }
                 );
             }
-            None => println!("| {} | failed | | | |", case.label),
+            None => println!("| {} | failed | | | | |", case.label),
         }
     }
 }

@@ -99,7 +99,8 @@ impl BodyTerms {
         };
         let x = rows_to_tensor(source.data(), source.num_frames(), source.num_channels(), device);
         if source.num_frames() >= 2 && !terms.feet.is_empty() {
-            let speeds = values(terms.foot_velocities(x.clone()).powf_scalar(2.0).sum_dim(3).sqrt())?;
+            let speeds =
+                values(terms.foot_velocities(x.clone()).powf_scalar(2.0).sum_dim(3).sqrt())?;
             let mean_speed = speeds.iter().sum::<f32>() / speeds.len().max(1) as f32;
             terms.source_foot_speed = mean_speed.max(1e-4);
         }
@@ -250,4 +251,43 @@ fn rotation_from_6d(r6: Tensor<2>) -> Tensor<3> {
         1,
     );
     Tensor::cat(vec![b0.reshape([n, 3, 1]), b1.reshape([n, 3, 1]), b2.reshape([n, 3, 1])], 2)
+}
+
+#[cfg(test)]
+mod tests {
+    use burn::tensor::Tensor;
+    use mosum_features::{EncodeConfig, encode};
+    use mosum_motion::demo::{DemoConfig, demo};
+
+    use super::*;
+    use crate::backend::default_device;
+
+    /// The features' forward kinematics is right when feet labelled in contact move far less
+    /// than feet in the air (the demo's contacts come from the true foot positions).
+    #[test]
+    fn feet_in_contact_barely_move() {
+        let motion = demo(&DemoConfig { fps: 30.0, ..DemoConfig::default() }).motion;
+        let features = encode(&motion, &EncodeConfig::default()).unwrap();
+        let device = default_device();
+        let terms = BodyTerms::new(&features, &device).unwrap();
+        let (frames, channels) = (features.num_frames(), features.num_channels());
+        let x = rows_to_tensor(features.data(), frames, channels, &device);
+        let speeds: Vec<f32> =
+            values(terms.foot_velocities(x).powf_scalar(2.0).sum_dim(3).sqrt()).unwrap();
+        let feet = terms.feet.len();
+        let (mut on, mut off) = (Vec::new(), Vec::new());
+        for t in 0..frames - 1 {
+            for (f, &(_, channel)) in terms.feet.iter().enumerate() {
+                let speed = speeds[t * feet + f];
+                if features.raw_value(t, channel) > 0.5 { on.push(speed) } else { off.push(speed) }
+            }
+        }
+        let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len().max(1) as f32;
+        assert!(!on.is_empty() && !off.is_empty());
+        assert!(mean(&on) < 0.3 * mean(&off), "contact {} vs air {}", mean(&on), mean(&off));
+        assert!(terms.source_foot_speed() > 0.0);
+        // A clip that stands still has no contact loss; one that slides has some.
+        let still = Tensor::<3>::zeros([1, channels, 20], &device);
+        assert!(crate::backend::scalar(terms.contact_loss(still)).is_finite());
+    }
 }

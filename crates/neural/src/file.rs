@@ -45,7 +45,8 @@ impl NeuralModel {
             state,
         };
         let json = serde_json::to_vec(&header).map_err(|e| NeuralError::Format(e.to_string()))?;
-        let mut out = Vec::with_capacity(json.len() + records.iter().map(Vec::len).sum::<usize>() + 64);
+        let mut out =
+            Vec::with_capacity(json.len() + records.iter().map(Vec::len).sum::<usize>() + 64);
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&(json.len() as u64).to_le_bytes());
         out.extend_from_slice(&json);
@@ -80,20 +81,39 @@ impl NeuralModel {
             records.push(reader.take(len)?.to_vec());
         }
         if reader.at != bytes.len() {
-            return Err(NeuralError::Format(format!("{} bytes after the last record", bytes.len() - reader.at)));
+            return Err(NeuralError::Format(format!(
+                "{} bytes after the last record",
+                bytes.len() - reader.at
+            )));
         }
         let channels = header.source.layout.num_channels();
-        if header.source.channel_std.len() != channels || header.source.normalization.num_channels() != channels {
-            return Err(NeuralError::Format("the source statistics do not match the layout".into()));
+        if header.source.channel_std.len() != channels
+            || header.source.normalization.num_channels() != channels
+        {
+            return Err(NeuralError::Format(
+                "the source statistics do not match the layout".into(),
+            ));
         }
         let nets = match &header.config {
-            ModelConfig::Ingan(c) => Nets::Ingan(ingan::Trained::from_parts(channels, c, &records)?),
-            ModelConfig::Sinddm(c) => Nets::Sinddm(sinddm::Trained::from_parts(channels, c, header.state, &records)?),
-            ModelConfig::Ganimator(c) => {
-                Nets::Ganimator(ganimator::Trained::from_parts(channels, c, header.state, &records)?)
+            ModelConfig::Ingan(c) => {
+                Nets::Ingan(ingan::Trained::from_parts(channels, c, &records)?)
             }
+            ModelConfig::Sinddm(c) => {
+                Nets::Sinddm(sinddm::Trained::from_parts(channels, c, header.state, &records)?)
+            }
+            ModelConfig::Ganimator(c) => Nets::Ganimator(ganimator::Trained::from_parts(
+                channels,
+                c,
+                header.state,
+                &records,
+            )?),
         };
-        Ok(NeuralModel { config: header.config, source: header.source, report: header.report, nets })
+        Ok(NeuralModel {
+            config: header.config,
+            source: header.source,
+            report: header.report,
+            nets,
+        })
     }
 }
 

@@ -34,7 +34,7 @@ use crate::backend::{
 };
 use crate::body::BodyTerms;
 use crate::layers::ConvStack;
-use crate::model::{NeuralModel, Nets, SampleInit, SourceInfo, load_module, module_bytes};
+use crate::model::{Nets, NeuralModel, SampleInit, SourceInfo, load_module, module_bytes};
 use crate::train::Session;
 use crate::{NeuralError, check};
 
@@ -109,11 +109,27 @@ impl GanimatorConfig {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), NeuralError> {
         check(self.levels >= 1, "ganimator.levels", || "must be at least 1".into())?;
-        check(self.coarsest_fraction > 0.0 && self.coarsest_fraction <= 1.0, "ganimator.coarsest_fraction", || "must be in (0, 1]".into())?;
-        check(self.hidden >= 1 && self.disc_hidden >= 1 && self.layers >= 1 && self.disc_layers >= 1, "ganimator.hidden", || "sizes must be at least 1".into())?;
-        check(self.kernel % 2 == 1, "ganimator.kernel", || format!("must be odd, got {}", self.kernel))?;
-        check(self.steps_per_level >= 1, "ganimator.steps_per_level", || "must be at least 1".into())?;
-        check(self.learning_rate > 0.0 && self.noise_ratio >= 0.0, "ganimator.learning_rate", || "must be positive".into())?;
+        check(
+            self.coarsest_fraction > 0.0 && self.coarsest_fraction <= 1.0,
+            "ganimator.coarsest_fraction",
+            || "must be in (0, 1]".into(),
+        )?;
+        check(
+            self.hidden >= 1 && self.disc_hidden >= 1 && self.layers >= 1 && self.disc_layers >= 1,
+            "ganimator.hidden",
+            || "sizes must be at least 1".into(),
+        )?;
+        check(self.kernel % 2 == 1, "ganimator.kernel", || {
+            format!("must be odd, got {}", self.kernel)
+        })?;
+        check(self.steps_per_level >= 1, "ganimator.steps_per_level", || {
+            "must be at least 1".into()
+        })?;
+        check(
+            self.learning_rate > 0.0 && self.noise_ratio >= 0.0,
+            "ganimator.learning_rate",
+            || "must be positive".into(),
+        )?;
         Ok(())
     }
 }
@@ -125,8 +141,25 @@ pub(crate) struct Generator {
 }
 
 impl Generator {
-    fn new(channels: usize, config: &GanimatorConfig, rng: &mut ChaCha8Rng, device: &Device) -> Generator {
-        Generator { net: ConvStack::new(channels, config.hidden, channels, config.layers, config.kernel, false, 0.5, rng, device) }
+    fn new(
+        channels: usize,
+        config: &GanimatorConfig,
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Generator {
+        Generator {
+            net: ConvStack::new(
+                channels,
+                config.hidden,
+                channels,
+                config.layers,
+                config.kernel,
+                false,
+                0.5,
+                rng,
+                device,
+            ),
+        }
     }
 }
 
@@ -184,8 +217,10 @@ impl Trained {
 
     /// `(state, weight records)` for the model file.
     pub(crate) fn parts(&self) -> Result<(serde_json::Value, Vec<Vec<u8>>), NeuralError> {
-        let state = serde_json::to_value(&self.state).map_err(|e| NeuralError::Format(e.to_string()))?;
-        let records = self.generators.iter().map(|g| module_bytes(g.clone())).collect::<Result<_, _>>()?;
+        let state =
+            serde_json::to_value(&self.state).map_err(|e| NeuralError::Format(e.to_string()))?;
+        let records =
+            self.generators.iter().map(|g| module_bytes(g.clone())).collect::<Result<_, _>>()?;
         Ok((state, records))
     }
 
@@ -196,8 +231,12 @@ impl Trained {
         state: serde_json::Value,
         records: &[Vec<u8>],
     ) -> Result<Trained, NeuralError> {
-        let state: State = serde_json::from_value(state).map_err(|e| NeuralError::Format(format!("GANimator state: {e}")))?;
-        if records.is_empty() || records.len() != state.lengths.len() || state.amplitudes.len() != records.len() {
+        let state: State = serde_json::from_value(state)
+            .map_err(|e| NeuralError::Format(format!("GANimator state: {e}")))?;
+        if records.is_empty()
+            || records.len() != state.lengths.len()
+            || state.amplitudes.len() != records.len()
+        {
             return Err(NeuralError::Format(format!(
                 "GANimator has {} levels, {} amplitudes and {} weight records",
                 state.lengths.len(),
@@ -205,7 +244,10 @@ impl Trained {
                 records.len()
             )));
         }
-        let generators = records.iter().map(|r| load_module(Trained::empty(channels, config), r)).collect::<Result<_, _>>()?;
+        let generators = records
+            .iter()
+            .map(|r| load_module(Trained::empty(channels, config), r))
+            .collect::<Result<_, _>>()?;
         Ok(Trained { state, generators })
     }
 
@@ -221,12 +263,23 @@ impl Trained {
         let device = x.device();
         let channels = x.dims()[1];
         let std = source.std_tensor(&device);
-        let lengths = scaled_lengths(&self.state.lengths, frames.max(1), MIN_FRAMES.min(frames.max(1)));
+        let lengths =
+            scaled_lengths(&self.state.lengths, frames.max(1), MIN_FRAMES.min(frames.max(1)));
         let (start, from_clip) = match init {
             SampleInit::Source => (resize_time(x, lengths[0]), true),
-            SampleInit::Noise => (std.clone() * noise(rng, [1, channels, lengths[0]], &device), false),
+            SampleInit::Noise => {
+                (std.clone() * noise(rng, [1, channels, lengths[0]], &device), false)
+            }
         };
-        run_pyramid(&self.generators, &self.state.amplitudes, &lengths, start, from_clip, &std, Some(rng))
+        run_pyramid(
+            &self.generators,
+            &self.state.amplitudes,
+            &lengths,
+            start,
+            from_clip,
+            &std,
+            Some(rng),
+        )
     }
 }
 
@@ -242,7 +295,11 @@ fn snapshot(
         .iter()
         .map(|g| load_module(Trained::empty(channels, config), &module_bytes(g.clone())?))
         .collect::<Result<Vec<_>, _>>()?;
-    let state = State { amplitudes: state.amplitudes[..generators.len()].to_vec(), lengths: state.lengths[..generators.len()].to_vec(), ..state.clone() };
+    let state = State {
+        amplitudes: state.amplitudes[..generators.len()].to_vec(),
+        lengths: state.lengths[..generators.len()].to_vec(),
+        ..state.clone()
+    };
     Ok(NeuralModel {
         config: session.config.clone(),
         source: info.clone(),
@@ -252,7 +309,11 @@ fn snapshot(
 }
 
 /// Trains the model on `source`, level by level.
-pub(crate) fn train(source: &FeatureMatrix, config: &GanimatorConfig, session: &mut Session<'_>) -> Result<NeuralModel, NeuralError> {
+pub(crate) fn train(
+    source: &FeatureMatrix,
+    config: &GanimatorConfig,
+    session: &mut Session<'_>,
+) -> Result<NeuralModel, NeuralError> {
     let frames = source.num_frames();
     if frames < MIN_FRAMES * 2 {
         return Err(NeuralError::TooShort { frames, needed: MIN_FRAMES * 2 });
@@ -270,24 +331,39 @@ pub(crate) fn train(source: &FeatureMatrix, config: &GanimatorConfig, session: &
         reconstruction_noise: gaussian(&mut rng, channels * lengths[0]),
     };
     let z_star = Tensor::<3>::from_data(
-        burn::tensor::TensorData::new(state.reconstruction_noise.clone(), [1, channels, lengths[0]]),
+        burn::tensor::TensorData::new(
+            state.reconstruction_noise.clone(),
+            [1, channels, lengths[0]],
+        ),
         &device,
     ) * std.clone();
     let mut generators: Vec<Generator> = Vec::with_capacity(lengths.len());
     let mut reconstruction: Option<Tensor<3>> = None;
     for (level, &len) in lengths.iter().enumerate() {
         let real = resize_time(clip.clone(), len);
-        let level_features = source.with_data(len, crate::backend::tensor_to_rows(real.clone().detach())?)?;
+        let level_features =
+            source.with_data(len, crate::backend::tensor_to_rows(real.clone().detach())?)?;
         let body = BodyTerms::new(&level_features, &device)?;
         // Noise amplitude from the reconstruction error of the level below.
         let up_rec = reconstruction.as_ref().map(|r| resize_time(r.clone(), len).detach());
         if let Some(up) = &up_rec {
             let mse = values((up.clone() - real.clone()).powf_scalar(2.0).mean())?[0];
-            let std_rms = (info.channel_std.iter().map(|s| s * s).sum::<f32>() / channels as f32).sqrt();
+            let std_rms =
+                (info.channel_std.iter().map(|s| s * s).sum::<f32>() / channels as f32).sqrt();
             state.amplitudes[level] = config.noise_ratio * mse.sqrt() / std_rms.max(1e-8);
         }
         let mut generator = Generator::new(channels, config, &mut rng, &device);
-        let mut discriminator = ConvStack::new(channels, config.disc_hidden, 1, config.disc_layers, config.kernel, true, 1.0, &mut rng, &device);
+        let mut discriminator = ConvStack::new(
+            channels,
+            config.disc_hidden,
+            1,
+            config.disc_layers,
+            config.kernel,
+            true,
+            1.0,
+            &mut rng,
+            &device,
+        );
         let adam = AdamConfig::new().with_beta_1(0.5).with_beta_2(0.99);
         let (mut opt_g, mut opt_d) = (adam.init(), adam.init());
         let stage = format!("level {}/{}", level + 1, lengths.len());
@@ -301,7 +377,15 @@ pub(crate) fn train(source: &FeatureMatrix, config: &GanimatorConfig, session: &
                 (std.clone() * noise(&mut rng, [1, channels, len], &device), None)
             } else {
                 let start = std.clone() * noise(&mut rng, [1, channels, lengths[0]], &device);
-                let x = run_pyramid(&generators, &state.amplitudes, &lengths, start, false, &std, Some(&mut rng));
+                let x = run_pyramid(
+                    &generators,
+                    &state.amplitudes,
+                    &lengths,
+                    start,
+                    false,
+                    &std,
+                    Some(&mut rng),
+                );
                 let up = resize_time(x.detach(), len);
                 let z = noise(&mut rng, [1, channels, len], &device);
                 (up.clone() + std.clone() * z * state.amplitudes[level], Some(up))
@@ -311,7 +395,8 @@ pub(crate) fn train(source: &FeatureMatrix, config: &GanimatorConfig, session: &
                 None => g.net.forward(input.clone()),
             };
             let fake = generate(&generator).detach();
-            let loss_d = discriminator.forward(fake).mean() - discriminator.forward(real.clone()).mean();
+            let loss_d =
+                discriminator.forward(fake).mean() - discriminator.forward(real.clone()).mean();
             let d_value = scalar(loss_d.clone());
             let grads = GradientsParams::from_grads(loss_d.backward(), &discriminator);
             discriminator = opt_d.step(config.learning_rate, discriminator, grads);
@@ -330,7 +415,9 @@ pub(crate) fn train(source: &FeatureMatrix, config: &GanimatorConfig, session: &
                 ("rec", scalar(reconstruction_loss.clone())),
                 ("contact", scalar(contact.clone())),
             ];
-            let total = adversarial + reconstruction_loss * config.reconstruction_weight + contact * config.contact_weight;
+            let total = adversarial
+                + reconstruction_loss * config.reconstruction_weight
+                + contact * config.contact_weight;
             let grads = GradientsParams::from_grads(total.backward(), &generator);
             generator = opt_g.step(config.learning_rate, generator, grads);
             session.step_done(&stage, &losses)?;

@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 use crate::backend::{default_device, random_windows, resize_time, rows_to_tensor, scalar};
 use crate::body::BodyTerms;
 use crate::layers::{ConvStack, LEAK};
-use crate::model::{NeuralModel, Nets, SourceInfo, load_module, module_bytes};
+use crate::model::{Nets, NeuralModel, SourceInfo, load_module, module_bytes};
 use crate::train::Session;
 use crate::{NeuralError, check};
 
@@ -122,18 +122,37 @@ impl InganConfig {
 
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), NeuralError> {
-        check(self.hidden >= 1 && self.disc_hidden >= 1, "ingan.hidden", || "must be at least 1".into())?;
-        check(self.kernel % 2 == 1, "ingan.kernel", || format!("must be odd, got {}", self.kernel))?;
-        check(self.encoder_layers >= 1 && self.decoder_layers >= 1 && self.disc_layers >= 1, "ingan.layers", || "must be at least 1".into())?;
-        check(self.disc_scales >= 1, "ingan.disc_scales", || "must be at least 1".into())?;
-        check(self.steps >= 1 && self.batch >= 1, "ingan.steps", || "steps and batch must be at least 1".into())?;
-        check(self.crop_frames >= MIN_FRAMES, "ingan.crop_frames", || format!("must be at least {MIN_FRAMES}"))?;
+        check(self.hidden >= 1 && self.disc_hidden >= 1, "ingan.hidden", || {
+            "must be at least 1".into()
+        })?;
+        check(self.kernel % 2 == 1, "ingan.kernel", || {
+            format!("must be odd, got {}", self.kernel)
+        })?;
         check(
-            self.min_scale > 0.0 && self.min_scale <= 1.0 && self.max_scale >= 1.0 && self.max_scale.is_finite(),
+            self.encoder_layers >= 1 && self.decoder_layers >= 1 && self.disc_layers >= 1,
+            "ingan.layers",
+            || "must be at least 1".into(),
+        )?;
+        check(self.disc_scales >= 1, "ingan.disc_scales", || "must be at least 1".into())?;
+        check(self.steps >= 1 && self.batch >= 1, "ingan.steps", || {
+            "steps and batch must be at least 1".into()
+        })?;
+        check(self.crop_frames >= MIN_FRAMES, "ingan.crop_frames", || {
+            format!("must be at least {MIN_FRAMES}")
+        })?;
+        check(
+            self.min_scale > 0.0
+                && self.min_scale <= 1.0
+                && self.max_scale >= 1.0
+                && self.max_scale.is_finite(),
             "ingan.min_scale",
             || "need 0 < min_scale <= 1 <= max_scale".into(),
         )?;
-        check(self.widen_fraction > 0.0 && self.widen_fraction <= 1.0, "ingan.widen_fraction", || "must be in (0, 1]".into())?;
+        check(
+            self.widen_fraction > 0.0 && self.widen_fraction <= 1.0,
+            "ingan.widen_fraction",
+            || "must be in (0, 1]".into(),
+        )?;
         check(self.learning_rate > 0.0, "ingan.learning_rate", || "must be positive".into())?;
         Ok(())
     }
@@ -147,11 +166,36 @@ pub(crate) struct Generator {
 }
 
 impl Generator {
-    fn new(channels: usize, config: &InganConfig, rng: &mut ChaCha8Rng, device: &Device) -> Generator {
+    fn new(
+        channels: usize,
+        config: &InganConfig,
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Generator {
         let (h, k) = (config.hidden, config.kernel);
         Generator {
-            encoder: ConvStack::new(channels, h, h, config.encoder_layers, k, false, 1.0, rng, device),
-            decoder: ConvStack::new(h + channels, h, channels, config.decoder_layers, k, false, 0.1, rng, device),
+            encoder: ConvStack::new(
+                channels,
+                h,
+                h,
+                config.encoder_layers,
+                k,
+                false,
+                1.0,
+                rng,
+                device,
+            ),
+            decoder: ConvStack::new(
+                h + channels,
+                h,
+                channels,
+                config.decoder_layers,
+                k,
+                false,
+                0.1,
+                rng,
+                device,
+            ),
         }
     }
 
@@ -171,10 +215,25 @@ struct Discriminator {
 }
 
 impl Discriminator {
-    fn new(channels: usize, config: &InganConfig, rng: &mut ChaCha8Rng, device: &Device) -> Discriminator {
+    fn new(
+        channels: usize,
+        config: &InganConfig,
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Discriminator {
         let scales = (0..config.disc_scales)
             .map(|_| {
-                ConvStack::new(channels, config.disc_hidden, 1, config.disc_layers + 1, config.kernel, true, 1.0, rng, device)
+                ConvStack::new(
+                    channels,
+                    config.disc_hidden,
+                    1,
+                    config.disc_layers + 1,
+                    config.kernel,
+                    true,
+                    1.0,
+                    rng,
+                    device,
+                )
             })
             .collect();
         Discriminator { scales }
@@ -186,7 +245,8 @@ impl Discriminator {
         let count = self.scales.len() as f32;
         let mut total: Option<Tensor<1>> = None;
         for (k, net) in self.scales.iter().enumerate() {
-            let len = ((frames as f64 / 2f64.sqrt().powi(k as i32)).round() as usize).max(MIN_FRAMES);
+            let len =
+                ((frames as f64 / 2f64.sqrt().powi(k as i32)).round() as usize).max(MIN_FRAMES);
             let score = net.forward(resize_time(x.clone(), len)).mean();
             total = Some(match total {
                 Some(t) => t + score,
@@ -208,7 +268,11 @@ impl Trained {
         Generator::new(channels, config, &mut ChaCha8Rng::seed_from_u64(0), &default_device())
     }
 
-    fn from_training(channels: usize, config: &InganConfig, generator: &Generator) -> Result<Trained, NeuralError> {
+    fn from_training(
+        channels: usize,
+        config: &InganConfig,
+        generator: &Generator,
+    ) -> Result<Trained, NeuralError> {
         let bytes = module_bytes(generator.clone())?;
         Ok(Trained { generator: load_module(Trained::empty(channels, config), &bytes)? })
     }
@@ -219,9 +283,16 @@ impl Trained {
     }
 
     /// Rebuilds the networks from [`Trained::parts`].
-    pub(crate) fn from_parts(channels: usize, config: &InganConfig, records: &[Vec<u8>]) -> Result<Trained, NeuralError> {
+    pub(crate) fn from_parts(
+        channels: usize,
+        config: &InganConfig,
+        records: &[Vec<u8>],
+    ) -> Result<Trained, NeuralError> {
         let [generator] = records else {
-            return Err(NeuralError::Format(format!("InGAN needs 1 weight record, found {}", records.len())));
+            return Err(NeuralError::Format(format!(
+                "InGAN needs 1 weight record, found {}",
+                records.len()
+            )));
         };
         Ok(Trained { generator: load_module(Trained::empty(channels, config), generator)? })
     }
@@ -232,7 +303,12 @@ impl Trained {
     }
 }
 
-fn snapshot(session: &Session<'_>, info: &SourceInfo, config: &InganConfig, generator: &Generator) -> Result<NeuralModel, NeuralError> {
+fn snapshot(
+    session: &Session<'_>,
+    info: &SourceInfo,
+    config: &InganConfig,
+    generator: &Generator,
+) -> Result<NeuralModel, NeuralError> {
     Ok(NeuralModel {
         config: session.config.clone(),
         source: info.clone(),
@@ -242,7 +318,11 @@ fn snapshot(session: &Session<'_>, info: &SourceInfo, config: &InganConfig, gene
 }
 
 /// Trains the model on `source`.
-pub(crate) fn train(source: &FeatureMatrix, config: &InganConfig, session: &mut Session<'_>) -> Result<NeuralModel, NeuralError> {
+pub(crate) fn train(
+    source: &FeatureMatrix,
+    config: &InganConfig,
+    session: &mut Session<'_>,
+) -> Result<NeuralModel, NeuralError> {
     let frames = source.num_frames();
     if frames < MIN_FRAMES * 2 {
         return Err(NeuralError::TooShort { frames, needed: MIN_FRAMES * 2 });
@@ -266,7 +346,9 @@ pub(crate) fn train(source: &FeatureMatrix, config: &InganConfig, session: &mut 
         let width = (0.1 + 0.9 * step as f64 / widen_steps).min(1.0);
         let (lo, hi) = (config.min_scale.ln() * width, config.max_scale.ln() * width);
         let factor = rng.random_range(lo..=hi).exp();
-        let real = random_windows(&mut rng, std::slice::from_ref(&clip), config.crop_frames, config.batch).remove(0);
+        let real =
+            random_windows(&mut rng, std::slice::from_ref(&clip), config.crop_frames, config.batch)
+                .remove(0);
         let len = real.dims()[2];
         let to = ((len as f64 * factor).round() as usize).max(MIN_FRAMES);
 

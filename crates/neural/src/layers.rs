@@ -42,6 +42,7 @@ pub(crate) struct Conv {
 impl Conv {
     /// A convolution `input -> output` channels with an odd `kernel`, weights uniform in
     /// `+-1/sqrt(fan_in)` times `gain`.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
         input: usize,
         output: usize,
@@ -114,7 +115,12 @@ pub(crate) struct Linear {
 
 impl Linear {
     /// A layer `input -> output` with weights uniform in `+-1/sqrt(input)`.
-    pub(crate) fn new(input: usize, output: usize, rng: &mut ChaCha8Rng, device: &Device) -> Linear {
+    pub(crate) fn new(
+        input: usize,
+        output: usize,
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Linear {
         let bound = 1.0 / (input.max(1) as f32).sqrt();
         let weight = Tensor::from_data(
             TensorData::new(uniform(rng, input * output, bound), [input, output]),

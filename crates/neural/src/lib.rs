@@ -182,6 +182,10 @@ pub enum NeuralError {
 }
 
 /// Returns a [`NeuralError::Config`] unless `ok`.
-pub(crate) fn check(ok: bool, field: &'static str, reason: impl FnOnce() -> String) -> Result<(), NeuralError> {
+pub(crate) fn check(
+    ok: bool,
+    field: &'static str,
+    reason: impl FnOnce() -> String,
+) -> Result<(), NeuralError> {
     if ok { Ok(()) } else { Err(NeuralError::Config { field, reason: reason() }) }
 }

@@ -73,7 +73,10 @@ impl SourceInfo {
     /// The channel deviations as a tensor `[1, channels, 1]`.
     pub(crate) fn std_tensor(&self, device: &Device) -> Tensor<3> {
         let c = self.channel_std.len();
-        Tensor::from_data(burn::tensor::TensorData::new(self.channel_std.clone(), [1, c, 1]), device)
+        Tensor::from_data(
+            burn::tensor::TensorData::new(self.channel_std.clone(), [1, c, 1]),
+            device,
+        )
     }
 }
 
@@ -100,6 +103,7 @@ pub struct SampleOptions {
 
 /// The trained networks of one model, with what sampling needs besides the weights.
 #[derive(Debug)]
+#[allow(clippy::large_enum_variant)] // One per model; never moved in a hot loop.
 pub(crate) enum Nets {
     Ingan(ingan::Trained),
     Sinddm(sinddm::Trained),
@@ -225,7 +229,8 @@ impl NeuralModel {
 
 /// The weights of `module` as burnpack bytes.
 pub(crate) fn module_bytes<M: Module>(module: M) -> Result<Vec<u8>, NeuralError> {
-    let bytes = module.into_record().into_bytes().map_err(|e| NeuralError::Format(format!("{e}")))?;
+    let bytes =
+        module.into_record().into_bytes().map_err(|e| NeuralError::Format(format!("{e}")))?;
     Ok(bytes.to_vec())
 }
 

@@ -34,7 +34,7 @@ use crate::backend::{
     scaled_lengths,
 };
 use crate::layers::{Conv, LEAK, Linear, sinusoidal};
-use crate::model::{NeuralModel, Nets, SampleInit, SourceInfo, load_module, module_bytes};
+use crate::model::{Nets, NeuralModel, SampleInit, SourceInfo, load_module, module_bytes};
 use crate::train::Session;
 use crate::{NeuralError, check};
 
@@ -116,12 +116,28 @@ impl SinddmConfig {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), NeuralError> {
         check(self.levels >= 1, "sinddm.levels", || "must be at least 1".into())?;
-        check(self.coarsest_fraction > 0.0 && self.coarsest_fraction <= 1.0, "sinddm.coarsest_fraction", || "must be in (0, 1]".into())?;
-        check(self.hidden >= 1 && self.diffusion_steps >= 1, "sinddm.hidden", || "hidden and diffusion_steps must be at least 1".into())?;
-        check(self.coarse_noise > 0.0 && self.fine_noise > 0.0, "sinddm.noise", || "must be positive".into())?;
-        check((0.0..=1.0).contains(&self.eta) && self.source_start > 0.0 && self.source_start <= 1.0, "sinddm.eta", || "eta in [0, 1], source_start in (0, 1]".into())?;
-        check(self.steps >= 1 && self.batch >= 1, "sinddm.steps", || "steps and batch must be at least 1".into())?;
-        check(self.crop_frames >= MIN_FRAMES, "sinddm.crop_frames", || format!("must be at least {MIN_FRAMES}"))?;
+        check(
+            self.coarsest_fraction > 0.0 && self.coarsest_fraction <= 1.0,
+            "sinddm.coarsest_fraction",
+            || "must be in (0, 1]".into(),
+        )?;
+        check(self.hidden >= 1 && self.diffusion_steps >= 1, "sinddm.hidden", || {
+            "hidden and diffusion_steps must be at least 1".into()
+        })?;
+        check(self.coarse_noise > 0.0 && self.fine_noise > 0.0, "sinddm.noise", || {
+            "must be positive".into()
+        })?;
+        check(
+            (0.0..=1.0).contains(&self.eta) && self.source_start > 0.0 && self.source_start <= 1.0,
+            "sinddm.eta",
+            || "eta in [0, 1], source_start in (0, 1]".into(),
+        )?;
+        check(self.steps >= 1 && self.batch >= 1, "sinddm.steps", || {
+            "steps and batch must be at least 1".into()
+        })?;
+        check(self.crop_frames >= MIN_FRAMES, "sinddm.crop_frames", || {
+            format!("must be at least {MIN_FRAMES}")
+        })?;
         check(self.learning_rate > 0.0, "sinddm.learning_rate", || "must be positive".into())?;
         Ok(())
     }
@@ -143,11 +159,18 @@ pub(crate) struct Denoiser {
 }
 
 impl Denoiser {
-    fn new(channels: usize, config: &SinddmConfig, rng: &mut ChaCha8Rng, device: &Device) -> Denoiser {
+    fn new(
+        channels: usize,
+        config: &SinddmConfig,
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Denoiser {
         let h = config.hidden;
         Denoiser {
             input: Conv::new(channels, h, 3, 1, false, 1.0, rng, device),
-            blocks: (0..config.blocks).map(|_| Conv::new(h, h, 3, 1, false, 1.0, rng, device)).collect(),
+            blocks: (0..config.blocks)
+                .map(|_| Conv::new(h, h, 3, 1, false, 1.0, rng, device))
+                .collect(),
             conditions: (0..config.blocks).map(|_| Linear::new(h, h, rng, device)).collect(),
             embed_in: Linear::new(2 * EMBED, h, rng, device),
             embed_out: Linear::new(h, h, rng, device),
@@ -196,7 +219,8 @@ impl Trained {
 
     /// `(state, weight records)` for the model file.
     pub(crate) fn parts(&self) -> Result<(serde_json::Value, Vec<Vec<u8>>), NeuralError> {
-        let state = serde_json::to_value(&self.state).map_err(|e| NeuralError::Format(e.to_string()))?;
+        let state =
+            serde_json::to_value(&self.state).map_err(|e| NeuralError::Format(e.to_string()))?;
         Ok((state, vec![module_bytes(self.denoiser.clone())?]))
     }
 
@@ -207,9 +231,13 @@ impl Trained {
         state: serde_json::Value,
         records: &[Vec<u8>],
     ) -> Result<Trained, NeuralError> {
-        let state: State = serde_json::from_value(state).map_err(|e| NeuralError::Format(format!("SinDDM state: {e}")))?;
+        let state: State = serde_json::from_value(state)
+            .map_err(|e| NeuralError::Format(format!("SinDDM state: {e}")))?;
         let [denoiser] = records else {
-            return Err(NeuralError::Format(format!("SinDDM needs 1 weight record, found {}", records.len())));
+            return Err(NeuralError::Format(format!(
+                "SinDDM needs 1 weight record, found {}",
+                records.len()
+            )));
         };
         if state.lengths.len() != config.levels {
             return Err(NeuralError::Format("SinDDM state does not match its levels".into()));
@@ -230,7 +258,8 @@ impl Trained {
         let device = x.device();
         let channels = x.dims()[1];
         let std = source.std_tensor(&device);
-        let lengths = scaled_lengths(&self.state.lengths, frames.max(1), MIN_FRAMES.min(frames.max(1)));
+        let lengths =
+            scaled_lengths(&self.state.lengths, frames.max(1), MIN_FRAMES.min(frames.max(1)));
         let total = self.config.diffusion_steps;
         let mut current: Option<Tensor<3>> = None;
         for (level, &len) in lengths.iter().enumerate() {
@@ -239,7 +268,8 @@ impl Trained {
                 (Some(previous), _) => (resize_time(previous.clone(), len), total),
                 (None, SampleInit::Noise) => (Tensor::zeros([1, channels, len], &device), total),
                 (None, SampleInit::Source) => {
-                    let start = ((self.config.source_start * total as f32).round() as usize).clamp(1, total);
+                    let start = ((self.config.source_start * total as f32).round() as usize)
+                        .clamp(1, total);
                     (resize_time(x.clone(), len), start)
                 }
             };
@@ -252,9 +282,11 @@ impl Trained {
                 base.clone() * (1.0 - m_start)
                     + std.clone() * noise(rng, [1, channels, len], &device) * (sigma * m_start)
             } else {
-                base.clone() + std.clone() * noise(rng, [1, channels, len], &device) * (sigma * m_start)
+                base.clone()
+                    + std.clone() * noise(rng, [1, channels, len], &device) * (sigma * m_start)
             };
-            let base_for_mix = if coarse_source { Tensor::zeros([1, channels, len], &device) } else { base };
+            let base_for_mix =
+                if coarse_source { Tensor::zeros([1, channels, len], &device) } else { base };
             for t in (1..=start).rev() {
                 let m = t as f32 / total as f32;
                 let predicted = self.denoiser.forward(y.clone(), &[t as f32], &[level as f32]);
@@ -278,7 +310,13 @@ impl Trained {
     }
 }
 
-fn snapshot(session: &Session<'_>, info: &SourceInfo, config: &SinddmConfig, state: &State, denoiser: &Denoiser) -> Result<NeuralModel, NeuralError> {
+fn snapshot(
+    session: &Session<'_>,
+    info: &SourceInfo,
+    config: &SinddmConfig,
+    state: &State,
+    denoiser: &Denoiser,
+) -> Result<NeuralModel, NeuralError> {
     let channels = info.channel_std.len();
     let bytes = module_bytes(denoiser.clone())?;
     let denoiser = load_module(Trained::empty(channels, config), &bytes)?;
@@ -291,7 +329,11 @@ fn snapshot(session: &Session<'_>, info: &SourceInfo, config: &SinddmConfig, sta
 }
 
 /// Trains the model on `source`.
-pub(crate) fn train(source: &FeatureMatrix, config: &SinddmConfig, session: &mut Session<'_>) -> Result<NeuralModel, NeuralError> {
+pub(crate) fn train(
+    source: &FeatureMatrix,
+    config: &SinddmConfig,
+    session: &mut Session<'_>,
+) -> Result<NeuralModel, NeuralError> {
     let frames = source.num_frames();
     if frames < MIN_FRAMES * 2 {
         return Err(NeuralError::TooShort { frames, needed: MIN_FRAMES * 2 });
@@ -302,9 +344,12 @@ pub(crate) fn train(source: &FeatureMatrix, config: &SinddmConfig, session: &mut
     let mut rng = ChaCha8Rng::seed_from_u64(session.options.seed);
     let clip = rows_to_tensor(source.data(), frames, channels, &device);
     let std = info.std_tensor(&device);
-    let state = State { lengths: pyramid_lengths(frames, config.levels, config.coarsest_fraction, MIN_FRAMES) };
+    let state = State {
+        lengths: pyramid_lengths(frames, config.levels, config.coarsest_fraction, MIN_FRAMES),
+    };
     // Each level and its blurred version (the level below, resized up; zero at the coarsest).
-    let levels: Vec<Tensor<3>> = state.lengths.iter().map(|&len| resize_time(clip.clone(), len)).collect();
+    let levels: Vec<Tensor<3>> =
+        state.lengths.iter().map(|&len| resize_time(clip.clone(), len)).collect();
     let blurred: Vec<Tensor<3>> = (0..levels.len())
         .map(|s| match s {
             0 => Tensor::zeros([1, channels, state.lengths[0]], &device),
@@ -320,7 +365,12 @@ pub(crate) fn train(source: &FeatureMatrix, config: &SinddmConfig, session: &mut
             break;
         }
         let level = rng.random_range(0..levels.len());
-        let windows = random_windows(&mut rng, &[levels[level].clone(), blurred[level].clone()], config.crop_frames, config.batch);
+        let windows = random_windows(
+            &mut rng,
+            &[levels[level].clone(), blurred[level].clone()],
+            config.crop_frames,
+            config.batch,
+        );
         let (x, b) = (windows[0].clone(), windows[1].clone());
         let [batch, _, len] = x.dims();
         let steps: Vec<f32> = (0..batch).map(|_| rng.random_range(1..=total) as f32).collect();

@@ -10,7 +10,7 @@ use crate::model::NeuralModel;
 use crate::{ModelConfig, NeuralError, ganimator, ingan, sinddm};
 
 /// How long and how reproducibly to train.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrainOptions {
     /// Seed of the weights, the crops and the noise.
@@ -21,12 +21,6 @@ pub struct TrainOptions {
     /// Hand a snapshot of the model to [`TrainObserver::checkpoint`] every this many steps
     /// (0: never).
     pub checkpoint_every: usize,
-}
-
-impl Default for TrainOptions {
-    fn default() -> Self {
-        TrainOptions { seed: 0, max_secs: None, checkpoint_every: 0 }
-    }
 }
 
 /// Where training stands, after each step.
@@ -104,7 +98,9 @@ pub fn train(
 ) -> Result<NeuralModel, NeuralError> {
     config.validate()?;
     if let Some(secs) = options.max_secs {
-        crate::check(secs.is_finite() && secs > 0.0, "max_secs", || format!("must be positive, got {secs}"))?;
+        crate::check(secs.is_finite() && secs > 0.0, "max_secs", || {
+            format!("must be positive, got {secs}")
+        })?;
     }
     let mut session = Session::new(config, options, source.num_frames(), observer);
     match config {
@@ -202,7 +198,7 @@ impl<'a> Session<'a> {
             *p += v;
         }
         self.pending_count += 1;
-        if self.step % self.record_every == 0 && losses.len() == self.history.names.len() {
+        if self.step.is_multiple_of(self.record_every) && losses.len() == self.history.names.len() {
             let n = self.pending_count as f32;
             self.history.steps.push(self.step);
             self.history.values.push(self.pending.iter().map(|v| v / n).collect());
@@ -223,7 +219,7 @@ impl<'a> Session<'a> {
     /// Whether this step is a checkpoint step.
     pub(crate) fn checkpoint_due(&self) -> bool {
         let every = self.options.checkpoint_every;
-        every > 0 && self.step > 0 && self.step % every == 0
+        every > 0 && self.step > 0 && self.step.is_multiple_of(every)
     }
 
     /// Hands `model` to the observer as a checkpoint.
@@ -238,9 +234,8 @@ impl<'a> Session<'a> {
             steps_planned: self.total,
             steps_done: self.step,
             secs: self.elapsed(),
-            stopped_early: (self.step < self.total).then(|| {
-                self.stopped.clone().unwrap_or_else(|| "stopped early".into())
-            }),
+            stopped_early: (self.step < self.total)
+                .then(|| self.stopped.clone().unwrap_or_else(|| "stopped early".into())),
             frames: self.frames,
             history: self.history.clone(),
         }

@@ -36,19 +36,26 @@ pub fn plot_curves(
     if width < 64 || panel_height < 64 {
         return Err(RenderError::Config {
             field: "curves.size",
-            reason: format!("width and panel height must be at least 64, got {width} x {panel_height}"),
+            reason: format!(
+                "width and panel height must be at least 64, got {width} x {panel_height}"
+            ),
         });
     }
     let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    let xs: Vec<f64> = curves.iter().flat_map(|c| c.points.iter().filter(finite).map(|p| p.0)).collect();
+    let xs: Vec<f64> =
+        curves.iter().flat_map(|c| c.points.iter().filter(finite).map(|p| p.0)).collect();
     let (Some(x_low), Some(x_high)) =
         (xs.iter().copied().reduce(f64::min), xs.iter().copied().reduce(f64::max))
     else {
         return Err(RenderError::Config { field: "curves", reason: "no finite point".into() });
     };
     let x_high = if x_high > x_low { x_high } else { x_low + 1.0 };
-    let (background, axis, text, line) =
-        (Rgb::new(255, 255, 255), Rgb::new(90, 90, 90), Rgb::new(30, 30, 30), Rgb::new(31, 119, 180));
+    let (background, axis, text, line) = (
+        Rgb::new(255, 255, 255),
+        Rgb::new(90, 90, 90),
+        Rgb::new(30, 30, 30),
+        Rgb::new(31, 119, 180),
+    );
     let grid = Rgb::new(225, 225, 225);
     let scale = 1;
     let glyph = text_height(scale) as i32;
@@ -110,11 +117,20 @@ pub fn plot_curves(
         let x = x_of(value).round() as i32;
         fill_box(&mut pixmap, x, axis_y - 4, 1, 4, axis);
         let label = format_tick(value, step);
-        draw_text(&mut pixmap, x - text_width(&label, scale) as i32 / 2, axis_y + 2, &label, scale, text);
+        draw_text(
+            &mut pixmap,
+            x - text_width(&label, scale) as i32 / 2,
+            axis_y + 2,
+            &label,
+            scale,
+            text,
+        );
     }
     let label_x = (left + right) / 2 - text_width(x_label, scale) as i32 / 2;
     draw_text(&mut pixmap, label_x, axis_y + glyph + 6, x_label, scale, text);
-    pixmap.encode_png().map_err(|error| RenderError::Encode { format: "PNG", message: error.to_string() })
+    pixmap
+        .encode_png()
+        .map_err(|error| RenderError::Encode { format: "PNG", message: error.to_string() })
 }
 
 #[cfg(test)]
@@ -124,7 +140,10 @@ mod tests {
     #[test]
     fn draws_a_png_per_curve_set_and_rejects_nothing_to_draw() {
         let curves = vec![
-            Curve { name: "rec".into(), points: (0..50).map(|i| (i as f64, 1.0 / (1.0 + i as f64))).collect() },
+            Curve {
+                name: "rec".into(),
+                points: (0..50).map(|i| (i as f64, 1.0 / (1.0 + i as f64))).collect(),
+            },
             Curve { name: "adv".into(), points: vec![(0.0, -1.0), (10.0, f64::NAN), (20.0, 2.0)] },
         ];
         let png = plot_curves("losses", "step", &curves, 400, 100).unwrap();

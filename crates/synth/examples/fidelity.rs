@@ -44,5 +44,20 @@ fn main() -> Result<(), Box<dyn Error>> {
             source.skeleton().joint(joint).name
         );
     }
+    // The largest joint moves between consecutive result frames.
+    let joints = result.num_joints();
+    let world = mosum_motion::world_positions_all(&result);
+    let mut jumps: Vec<(f64, usize, usize)> = (1..result.num_frames())
+        .flat_map(|f| {
+            let world = &world;
+            (0..joints).map(move |j| {
+                ((world[f * joints + j] - world[(f - 1) * joints + j]).length(), f, j)
+            })
+        })
+        .collect();
+    jumps.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (d, f, j) in jumps.iter().take(5) {
+        println!("jump {d:8.3} at frame {f} joint {}", result.skeleton().joint(*j).name);
+    }
     Ok(())
 }

@@ -29,6 +29,11 @@ const CONTINUITY: f64 = 0.1;
 /// does not play the source.
 const RAMP_FRAMES: f64 = 2.0;
 
+/// Shortest run of faithful output frames, seconds, that [`restore`] reports as kept: shorter
+/// runs are incidental copies (a patch that happens to match), not stretches worth leaving
+/// alone in the clean-up; a 1 s window cannot lie inside one.
+const MIN_KEPT_SECS: f64 = 1.0;
+
 /// What [`restore`] made of the output's time map.
 #[derive(Clone, Debug)]
 pub(crate) struct Restored {
@@ -36,7 +41,8 @@ pub(crate) struct Restored {
     /// playback, else the nearest synthesized frame's.
     pub(crate) times: TimeMap,
     /// (output frames,): whether the frame is an exact copy of the input at its source time
-    /// (full detail weight), so the clean-up should leave it as it is.
+    /// (full detail weight) inside a run of such frames at least [`MIN_KEPT_SECS`] long, so the
+    /// clean-up should leave it as it is.
     pub(crate) faithful: Vec<bool>,
 }
 
@@ -94,6 +100,24 @@ fn ramp(ok: &[bool]) -> Vec<f64> {
         }
     }
     distance.iter().map(|&d| (d / RAMP_FRAMES).min(1.0)).collect()
+}
+
+/// Clears the runs of `flags` shorter than `min_len`.
+fn drop_short_runs(flags: &mut [bool], min_len: usize) {
+    let mut start = None;
+    for frame in 0..=flags.len() {
+        let on = frame < flags.len() && flags[frame];
+        match (on, start) {
+            (true, None) => start = Some(frame),
+            (false, Some(s)) => {
+                if frame - s < min_len {
+                    flags[s..frame].fill(false);
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
 }
 
 /// Restores the input's detail in `output` (the synthesized motion resampled to the input's
@@ -172,6 +196,7 @@ pub(crate) fn restore(
             output.set_translation(frame, joint, current + w * residual);
         }
     }
+    drop_short_runs(&mut faithful, (MIN_KEPT_SECS / output.frame_time_secs()).ceil() as usize);
     Restored { times: TimeMap::new(times), faithful }
 }
 

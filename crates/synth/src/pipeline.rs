@@ -389,7 +389,11 @@ fn synthesize(
         &meta.feet,
         &stats,
         &config.cleanup,
-        &restored.faithful,
+        // Content plans keep stretches of the source on purpose: the clean-up leaves them as
+        // they are. A patch result's copies are incidental and its root needs the full
+        // translation control (measured here: keeping them let ballet x2 drift to 2.0x the
+        // source's range).
+        if matches!(config.method, Method::Content(_)) { &restored.faithful } else { &[] },
     )?;
     watch.lap("clean-up");
     Ok(Retimed {

@@ -102,10 +102,18 @@ pub(crate) fn run(args: &BenchModelsArgs, ui: &Ui) -> Result<()> {
                 let started = Instant::now();
                 let result = retime(&source, &config, None, &mut |_| {});
                 let fit_secs = started.elapsed().as_secs_f64();
-                let result = result
-                    .map_err(|e| format!("{e:#}"))
-                    .and_then(|r| evaluate(&source, &r.motion, &metrics).map_err(|e| e.to_string()));
-                rows.push(Row { clip: clip.clone(), method: method.name().into(), scale, train_secs: None, steps: None, fit_secs, result });
+                let result = result.map_err(|e| format!("{e:#}")).and_then(|r| {
+                    evaluate(&source, &r.motion, &metrics).map_err(|e| e.to_string())
+                });
+                rows.push(Row {
+                    clip: clip.clone(),
+                    method: method.name().into(),
+                    scale,
+                    train_secs: None,
+                    steps: None,
+                    fit_secs,
+                    result,
+                });
             }
         }
         let features = training_features(&source)?;
@@ -114,21 +122,33 @@ pub(crate) fn run(args: &BenchModelsArgs, ui: &Ui) -> Result<()> {
             if let Some(steps) = args.steps {
                 config.set_steps(steps);
             }
-            let options = TrainOptions { seed: args.seed, max_secs: args.minutes.map(|m| m * 60.0), checkpoint_every: 0 };
+            let options = TrainOptions {
+                seed: args.seed,
+                max_secs: args.minutes.map(|m| m * 60.0),
+                checkpoint_every: 0,
+            };
             ui.note(&format!("{clip}: training {} ({} steps)", kind.name(), config.steps()));
             let model = mosum_neural::train(&features, &config, &options, &mut ())
                 .with_context(|| format!("{clip}: training {} failed", kind.name()))?;
             let report = model.report();
-            ui.note(&format!("{clip}: {} trained, {} steps in {:.0} s", kind.name(), report.steps_done, report.secs));
+            ui.note(&format!(
+                "{clip}: {} trained, {} steps in {:.0} s",
+                kind.name(),
+                report.steps_done,
+                report.secs
+            ));
             for scale in scales {
-                let config = RetimeConfig { seed: args.seed, ..RetimeConfig::new(TargetLength::Scale(scale), Method::Resample) };
+                let config = RetimeConfig {
+                    seed: args.seed,
+                    ..RetimeConfig::new(TargetLength::Scale(scale), Method::Resample)
+                };
                 let sample = SampleOptions { seed: args.seed, init: args.init.into() };
                 let started = Instant::now();
                 let result = retime_with_model(&source, &model, &config, &sample);
                 let fit_secs = started.elapsed().as_secs_f64();
-                let result = result
-                    .map_err(|e| format!("{e:#}"))
-                    .and_then(|r| evaluate(&source, &r.motion, &metrics).map_err(|e| e.to_string()));
+                let result = result.map_err(|e| format!("{e:#}")).and_then(|r| {
+                    evaluate(&source, &r.motion, &metrics).map_err(|e| e.to_string())
+                });
                 rows.push(Row {
                     clip: clip.clone(),
                     method: kind.name().into(),

@@ -42,7 +42,10 @@ pub(crate) fn retime_with_model(
 
 pub(crate) fn run(args: &FitArgs, model_path: &Path, ui: &Ui) -> Result<()> {
     let started = Instant::now();
-    if args.patch.variations.is_some() || !args.content.keep.is_empty() || !args.content.drop.is_empty() {
+    if args.patch.variations.is_some()
+        || !args.content.keep.is_empty()
+        || !args.content.drop.is_empty()
+    {
         bail!("--model retimes with a trained model; --variations, --keep and --drop do not apply");
     }
     if let Some(input) = args.input.input.as_deref()
@@ -73,9 +76,10 @@ fn run_loaded(args: &FitArgs, model_path: &Path, ui: &Ui, started: Instant) -> R
     let config = retime_config(&args.length, mosum_synth::Method::Resample, args.seed);
     let options = SampleOptions { seed: args.seed, init: args.init.into() };
     let run_started = Instant::now();
-    let retimed = retime_with_model(&loaded.motion, &model, &config, &options).with_context(|| {
-        format!("{}: cannot retime with the model {}", loaded.name, model_path.display())
-    })?;
+    let retimed =
+        retime_with_model(&loaded.motion, &model, &config, &options).with_context(|| {
+            format!("{}: cannot retime with the model {}", loaded.name, model_path.display())
+        })?;
     let run_secs = run_started.elapsed().as_secs_f64();
     let bytes = to_input_layout(&loaded, &retimed.motion, &retimed.copies)?;
     plan.write(bytes.as_bytes())?;

@@ -1,9 +1,9 @@
 //! The subcommands, one module each, and what they share: messages to the user.
 
 mod analyze;
+mod batch;
 #[cfg(feature = "neural")]
 mod bench_models;
-mod batch;
 mod compare;
 mod demo;
 mod eval;

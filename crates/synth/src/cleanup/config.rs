@@ -38,6 +38,9 @@ pub struct CleanupConfig {
     /// Fade the pinning back out where it left a joint step larger than the source's largest
     /// and than the step before pinning.
     pub guard_pops: bool,
+    /// Before anything else, re-time the frames around every step of the synthesized result
+    /// that is larger than the source's largest, so the move is spread out (see `even`).
+    pub even_pops: bool,
     /// Translation control of the root.
     pub translation: TranslationMode,
 }
@@ -49,6 +52,7 @@ impl Default for CleanupConfig {
             pin_feet: true,
             keep_above_floor: true,
             guard_pops: true,
+            even_pops: true,
             translation: TranslationMode::Auto,
         }
     }

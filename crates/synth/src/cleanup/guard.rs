@@ -24,7 +24,8 @@ fn steps(positions: &JointPositions) -> Vec<f64> {
 /// Fades `result` back towards `original` (the motion before the edits being guarded; same
 /// skeleton and length) around every frame whose largest joint step exceeds
 /// `max(limit_body_heights * body height, the original's step there)`, over `radius` frames on
-/// each side with a smooth weight; repeats up to three times. Returns the number of frames
+/// each side with a smooth weight; repeats up to five times, doubling the radius each time (a
+/// large edit faded over a few frames can still step too far). Returns the number of frames
 /// changed.
 pub(crate) fn guard_pops(
     result: &mut Motion,
@@ -40,8 +41,11 @@ pub(crate) fn guard_pops(
     let original_steps = steps(&JointPositions::compute(original));
     let n = result.num_frames();
     let mut changed = vec![false; n];
-    let radius = radius.max(1);
-    for _ in 0..3 {
+    let mut radius = radius.max(1);
+    for round in 0..5 {
+        if round > 0 {
+            radius = (radius * 2).min(n);
+        }
         let result_steps = steps(&JointPositions::compute(result));
         let mut weights = vec![0.0f64; n];
         let mut any = false;

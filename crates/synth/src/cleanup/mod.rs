@@ -4,13 +4,19 @@
 //!
 //! [`clean_up`] works on the decoded result with the contact labels carried through synthesis
 //! (one row per result frame) and the [`SourceStats`] measured once on the source:
+//! 0. **pops** (`even`): a frame step larger than the source's largest is spread over the
+//!    frames around it by re-timing them along their own poses;
 //! 1. **translation** ([`translation`]): in place, the root stays inside the source's range
 //!    without a slow drift; for locomotion its travel per second matches the source's;
 //! 2. **feet** ([`feet`]): each contact run of each foot joint is pinned to its mean position,
 //!    eased in and out, and solved with [`mosum_motion::apply_two_bone_ik`]; this also removes
 //!    the sliding that step 1 introduced;
 //! 3. **floor**: no foot joint ends below its lowest height in the source (the ankle is raised
-//!    by IK, else the root by the smallest smooth lift).
+//!    by IK, else the root by the smallest smooth lift);
+//! 4. **guard** (`guard`): a pop that the pinning made is faded back out.
+//!
+//! Frames marked as kept ([`clean_up_keeping`]: exact copies of the source that a content plan
+//! chose) are left alone by every step, but for a rigid move of the root.
 //!
 //! The [`CleanupReport`] says what each step changed, with the measures of [`measure`] before
 //! and after. *Measured here* (release, 2 shared cores): a 2,192-frame, 43-joint dance takes
@@ -18,6 +24,7 @@
 //! are about 4 ms (`cleanup_speed_on_a_long_clip` in `tests/cleanup_real_files.rs` prints it).
 
 mod config;
+mod even;
 pub mod feet;
 mod guard;
 pub mod measure;
@@ -96,6 +103,9 @@ pub struct CleanupReport {
     pub frames_translated: usize,
     /// Frames whose root was lifted to keep the feet above the floor.
     pub frames_lifted: usize,
+    /// Frames re-timed to spread a step of the synthesized result larger than the source's
+    /// largest (`CleanupConfig::even_pops`).
+    pub frames_evened: usize,
     /// Frames where a pop left by pinning was faded back out (`CleanupConfig::guard_pops`).
     pub frames_unpopped: usize,
     /// [`measure::largest_jump`] before.
@@ -188,6 +198,11 @@ pub fn clean_up_keeping(
     }
     check_shapes(result, contacts, feet, source)?;
     let before = measures(result, contacts, body, feet, source);
+    let frames_evened = if config.even_pops {
+        even::even_out_jumps(result, body, source.largest_jump, keep)
+    } else {
+        0
+    };
     let translation = match config.translation {
         TranslationMode::Auto => match source.kind {
             MotionKind::InPlace => TranslationMode::InPlace,
@@ -220,6 +235,7 @@ pub fn clean_up_keeping(
     };
     let after = measures(result, contacts, body, feet, source);
     Ok(CleanupReport {
+        frames_evened,
         frames_unpopped,
         translation,
         foot_sliding_before: before.sliding,

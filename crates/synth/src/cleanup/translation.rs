@@ -29,6 +29,8 @@ use super::stats::{SourceStats, TREND_SECS};
 const SOFT_MARGIN: f64 = 0.1;
 /// Rounds of scale-then-ramp in the locomotion correction.
 const LOCOMOTION_ROUNDS: usize = 8;
+/// Kept runs closer than this (seconds) move as one block.
+const MIN_GAP_SECS: f64 = 0.5;
 /// Bounds of the locomotion path scale (a result 5 times too slow or fast is not rescued).
 const SCALE_RANGE: (f64, f64) = (0.2, 5.0);
 
@@ -66,8 +68,74 @@ pub(crate) fn in_place(
             soft_clamp(shifted, center, radius, margin)
         })
         .collect();
-    let corrected = rigid_in_kept(&path, &corrected, keep);
+    let min_gap = min_gap_frames(motion.frame_time_secs());
+    let mut corrected = rigid_in_kept(&path, &corrected, keep, min_gap);
+    if keep.len() == corrected.len() {
+        // Kept runs were moved as a whole, into the disk where they fit; the frames between
+        // them are clamped again.
+        pull_runs_inside(&mut corrected, keep, min_gap, center, radius);
+        for (point, _) in corrected.iter_mut().zip(keep).filter(|(_, k)| !**k) {
+            *point = soft_clamp(*point, center, radius, margin);
+        }
+    }
     write_path(motion, body, &path, &corrected)
+}
+
+/// Moves each run of `keep` frames of `path` as a whole towards `center` until no frame of the
+/// run lies further than `radius` from it (or as near as a few steps get, for a run wider than
+/// the disk), spreading each shift linearly over the frames between runs.
+fn pull_runs_inside(
+    path: &mut [[f64; 2]],
+    keep: &[bool],
+    min_gap: usize,
+    center: [f64; 2],
+    radius: f64,
+) {
+    let n = path.len();
+    let mut shifts = vec![[0.0f64; 2]; n];
+    let runs = blocks(keep, min_gap);
+    for &(s, e) in &runs {
+        let mut shift = [0.0f64; 2];
+        for _ in 0..16 {
+            let (far, d) = (s..e)
+                .map(|f| {
+                    let p = [path[f][0] + shift[0], path[f][1] + shift[1]];
+                    (p, distance(p, center))
+                })
+                .fold(([0.0, 0.0], 0.0f64), |best, x| if x.1 > best.1 { x } else { best });
+            if d <= radius || d == 0.0 {
+                break;
+            }
+            let excess = d - radius;
+            shift[0] -= excess * (far[0] - center[0]) / d;
+            shift[1] -= excess * (far[1] - center[1]) / d;
+        }
+        shifts[s..e].fill(shift);
+    }
+    // Linear between runs; before the first and after the last, the run's own shift.
+    let mut previous: Option<(usize, [f64; 2])> = None;
+    let mut frame = 0;
+    for &(s, e) in runs.iter().chain(std::iter::once(&(n, n))) {
+        let next = (s < n).then(|| shifts[s]);
+        for f in frame..s {
+            shifts[f] = match (previous, next) {
+                (Some((end, a)), Some(b)) => {
+                    let u = (f + 1 - end) as f64 / (s + 1 - end) as f64;
+                    [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]
+                }
+                (Some((_, a)), None) => a,
+                (None, Some(b)) => b,
+                (None, None) => [0.0, 0.0],
+            };
+        }
+        if s < n {
+            previous = Some((e, shifts[s]));
+        }
+        frame = e;
+    }
+    for (p, d) in path.iter_mut().zip(&shifts) {
+        *p = [p[0] + d[0], p[1] + d[1]];
+    }
 }
 
 /// Matches `motion`'s root travel per second to the source's; returns the frames changed.
@@ -116,15 +184,50 @@ pub(crate) fn locomotion(
     }
     let corrected: Vec<[f64; 2]> =
         smooth.iter().zip(&sway).map(|(s, w)| [s[0] + w[0], s[1] + w[1]]).collect();
-    let corrected = rigid_in_kept(&path, &corrected, keep);
+    let min_gap = min_gap_frames(motion.frame_time_secs());
+    let corrected = rigid_in_kept(&path, &corrected, keep, min_gap);
     write_path(motion, body, &path, &corrected)
+}
+
+/// Runs `[start, end)` of `keep` frames, with runs less than `min_gap` frames apart merged into
+/// one block (the frames between them are moved with it), so that two neighbouring copies never
+/// get different corrections across a gap too short to take up the difference smoothly.
+fn blocks(keep: &[bool], min_gap: usize) -> Vec<(usize, usize)> {
+    let n = keep.len();
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    let mut start = None;
+    for frame in 0..=n {
+        let on = frame < n && keep[frame];
+        match (on, start) {
+            (true, None) => start = Some(frame),
+            (false, Some(s)) => {
+                match runs.last_mut() {
+                    Some(last) if s - last.1 < min_gap => last.1 = frame,
+                    _ => runs.push((s, frame)),
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    runs
+}
+
+/// Frames below which a gap between two kept runs is moved with them ([`blocks`]).
+fn min_gap_frames(frame_time_secs: f64) -> usize {
+    half_window(MIN_GAP_SECS, frame_time_secs) * 2 + 1
 }
 
 /// The corrected path with every run of `keep` frames moved rigidly: inside a run the
 /// correction (`corrected - path`) is replaced by its value at the run's middle, so a frame
 /// copied from the source keeps its steps exactly; between runs the correction takes up the
 /// difference linearly, so the path stays continuous. `keep` empty: `corrected` as it is.
-fn rigid_in_kept(path: &[[f64; 2]], corrected: &[[f64; 2]], keep: &[bool]) -> Vec<[f64; 2]> {
+fn rigid_in_kept(
+    path: &[[f64; 2]],
+    corrected: &[[f64; 2]],
+    keep: &[bool],
+    min_gap: usize,
+) -> Vec<[f64; 2]> {
     let n = path.len();
     if keep.len() != n || !keep.iter().any(|&k| k) {
         return corrected.to_vec();
@@ -133,19 +236,7 @@ fn rigid_in_kept(path: &[[f64; 2]], corrected: &[[f64; 2]], keep: &[bool]) -> Ve
         path.iter().zip(corrected).map(|(p, c)| [c[0] - p[0], c[1] - p[1]]).collect();
     let mut rigid = offset.clone();
     // Constant offsets inside runs.
-    let mut runs = Vec::new();
-    let mut start = None;
-    for frame in 0..=n {
-        let on = frame < n && keep[frame];
-        match (on, start) {
-            (true, None) => start = Some(frame),
-            (false, Some(s)) => {
-                runs.push((s, frame));
-                start = None;
-            }
-            _ => {}
-        }
-    }
+    let runs = blocks(keep, min_gap);
     for &(s, e) in &runs {
         let middle = offset[(s + e) / 2];
         rigid[s..e].fill(middle);
@@ -230,7 +321,7 @@ mod tests {
         let mut keep = vec![false; 40];
         keep[10..20].fill(true);
         keep[30..36].fill(true);
-        let rigid = rigid_in_kept(&path, &corrected, &keep);
+        let rigid = rigid_in_kept(&path, &corrected, &keep, 3);
         for run in [10..20, 30..36] {
             let first = [rigid[run.start][0] - path[run.start][0], rigid[run.start][1]];
             for f in run {
@@ -242,7 +333,7 @@ mod tests {
         for w in rigid.windows(2) {
             assert!(distance(w[0], w[1]) < 3.0, "{w:?}");
         }
-        assert_eq!(rigid_in_kept(&path, &corrected, &[]), corrected);
+        assert_eq!(rigid_in_kept(&path, &corrected, &[], 3), corrected);
     }
 
     #[test]

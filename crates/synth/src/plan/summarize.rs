@@ -26,6 +26,12 @@ const START: u32 = u32::MAX - 1;
 /// A route: the source runs played, in output order.
 pub(crate) type Route = Vec<Range<usize>>;
 
+/// Share of a long clip's summary kept for common material before spans are planned.
+const COMMON_RESERVE: f64 = 0.2;
+
+/// Dropped segments a span tries to restore, most unique first (each try is one table).
+const MAX_RESTORES_PER_SPAN: usize = 8;
+
 /// Which ends of a span the summary must play: a span that continues a previous one starts at
 /// its first frame, one that a later span continues ends at its last frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -89,7 +95,7 @@ fn try_summary(
 }
 
 /// Summaries of long clips in bounded memory and linear time: the clip is cut into spans of
-/// about `max_cost_frames` frames (fewer when `max_dp_cells` is small) at boundaries in common,
+/// about `max_cost_frames / 2` frames (fewer when `max_dp_cells` is small) at boundaries in common,
 /// playable material; each span gets its share of the target (its protected frames plus its
 /// share of the common frames, by the common frames it has) and is summarized on its own, with
 /// per-frame transition costs of its own (the whole clip's lie on a coarse grid), dropping and
@@ -108,17 +114,26 @@ fn summarize_spans(
     cells: usize,
 ) -> Result<Route, PlanError> {
     let run = context.frames.min_run;
-    // Spans end up to 1.5 nominal lengths long; their tables stay within the limit.
+    // Spans end up to 1.5 nominal lengths long; their tables stay within the limit, and their
+    // per-frame costs (quadratic in the span) within the cost grid. Half the grid: the costs of
+    // all spans take time linear in the clip, `S * max_cost_frames / 2` pairs.
     let by_cells = ((config.max_dp_cells as f64).sqrt() / 1.5).floor() as usize;
-    let nominal = config.max_cost_frames.min(by_cells);
+    let nominal = (config.max_cost_frames / 2).min(by_cells);
     if nominal < 8 * run.max(context.frames.window) {
         return Err(PlanError::TooLarge { cells, limit: config.max_dp_cells });
     }
     let infeasible = |reason: String| PlanError::Infeasible { target, reason };
-    while protection.kept_frames() > target {
+    // Leave every span room for common material (landing runs, blends): protected frames take
+    // at most `1 - COMMON_RESERVE` of the target, the least unique segments dropped first
+    // (the spans restore the most unique of them where they fit).
+    let room = target - (target as f64 * COMMON_RESERVE).ceil() as usize;
+    while protection.kept_frames() > room {
         if !protection.drop_least_unique() {
-            return Err(infeasible("the --keep ranges are longer than the target".into()));
+            break;
         }
+    }
+    if protection.kept_frames() > target {
+        return Err(infeasible("the --keep ranges are longer than the target".into()));
     }
     let (protected, forbidden) = (protection.protected_mask(), protection.forbidden_mask());
     let mut spans = span_bounds(&protected, &forbidden, run, nominal);
@@ -217,7 +232,7 @@ fn summarize_span(
             return Ok(None);
         }
     };
-    for index in protection.dropped_by_score_in(span) {
+    for index in protection.dropped_by_score_in(span).into_iter().take(MAX_RESTORES_PER_SPAN) {
         protection.set_kept(index, true);
         match attempt(protection)? {
             Some(better) => route = better,

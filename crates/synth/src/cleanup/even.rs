@@ -1,0 +1,192 @@
+//! Evening out pops left by synthesis: where a joint moves further between two frames than any
+//! joint ever does in the source (two blended patches from far-apart source moments, say), the
+//! frames around it are re-timed along their own pose path so that the move is spread over
+//! more frames. No new pose is made up: the region plays the same poses, in the same order and
+//! the same total time, at an even pace (arc-length re-parametrization, the largest joint move
+//! per frame standing in for the arc length). The region grows until the pace is below the
+//! limit, up to [`MAX_RADIUS_SECS`] on each side.
+
+use mosum_features::BodyFrame;
+use mosum_motion::Motion;
+use mosum_motion::resample::sample;
+
+use crate::cleanup::measure::JointPositions;
+
+/// Largest half-width of an evened region, seconds.
+pub(super) const MAX_RADIUS_SECS: f64 = 0.4;
+/// Target pace as a share of the limit, so that the re-timed region is safely under it.
+const PACE_SHARE: f64 = 0.9;
+/// Passes over the motion (a pass may leave a smaller pop next to a region it evened).
+const PASSES: usize = 3;
+
+/// Largest joint move (file units) into each frame; shape (num_frames,), 0 for frame 0.
+fn steps(positions: &JointPositions) -> Vec<f64> {
+    let mut out = vec![0.0; positions.num_frames()];
+    for (frame, step) in out.iter_mut().enumerate().skip(1) {
+        *step = positions
+            .frame(frame - 1)
+            .iter()
+            .zip(positions.frame(frame))
+            .map(|(a, b)| (*b - *a).length())
+            .fold(0.0, f64::max);
+    }
+    out
+}
+
+/// The region `[start, end]` around the step into `frame` whose mean step is at most `pace`,
+/// growing one frame each side at a time up to `max_radius`, never into frames marked in
+/// `keep`; the widest one tried when none is slow enough.
+fn region(
+    steps: &[f64],
+    frame: usize,
+    pace: f64,
+    max_radius: usize,
+    keep: &[bool],
+) -> (usize, usize) {
+    let n = steps.len();
+    let kept = |f: usize| keep.get(f).copied().unwrap_or(false);
+    let (mut start, mut end) = (frame - 1, frame);
+    for _ in 0..max_radius {
+        let total: f64 = steps[start + 1..=end].iter().sum();
+        if total <= pace * (end - start) as f64 {
+            break;
+        }
+        let grow_left = start > 0 && !kept(start - 1);
+        let grow_right = end + 1 < n && !kept(end + 1);
+        if !grow_left && !grow_right {
+            break;
+        }
+        if grow_left {
+            start -= 1;
+        }
+        if grow_right {
+            end += 1;
+        }
+    }
+    (start, end)
+}
+
+/// Re-times frames `start..=end` of `motion` (from `snapshot`, its copy before this pass) to an
+/// even pace along the cumulative `steps`.
+fn retime_region(motion: &mut Motion, snapshot: &Motion, steps: &[f64], start: usize, end: usize) {
+    let mut cumulative = Vec::with_capacity(end - start + 1);
+    let mut total = 0.0;
+    cumulative.push(0.0);
+    for step in &steps[start + 1..=end] {
+        total += step;
+        cumulative.push(total);
+    }
+    if total <= 0.0 {
+        return;
+    }
+    let mut rotations = vec![mosum_motion::DQuat::IDENTITY; motion.num_joints()];
+    let mut translations = vec![mosum_motion::DVec3::ZERO; motion.translated_joints().len()];
+    let span = (end - start) as f64;
+    let mut segment = 0;
+    for frame in start + 1..end {
+        let wanted = total * (frame - start) as f64 / span;
+        while segment + 1 < cumulative.len() - 1 && cumulative[segment + 1] < wanted {
+            segment += 1;
+        }
+        let (lo, hi) = (cumulative[segment], cumulative[segment + 1]);
+        let fraction = if hi > lo { ((wanted - lo) / (hi - lo)).clamp(0.0, 1.0) } else { 0.0 };
+        sample(snapshot, (start + segment) as f64 + fraction, &mut rotations, &mut translations);
+        for (joint, &rotation) in rotations.iter().enumerate() {
+            motion.set_rotation(frame, joint, rotation);
+        }
+        for (slot, &joint) in snapshot.translated_joints().iter().enumerate() {
+            motion.set_translation(frame, joint, translations[slot]);
+        }
+    }
+}
+
+/// Evens out every frame step of `motion` larger than `limit_body_heights` body heights (see
+/// the module docs), leaving frames marked in `keep` (one per frame, or empty) alone. Returns
+/// the number of frames re-timed.
+pub(crate) fn even_out_jumps(
+    motion: &mut Motion,
+    body: &BodyFrame,
+    limit_body_heights: f64,
+    keep: &[bool],
+) -> usize {
+    let n = motion.num_frames();
+    let limit = limit_body_heights * body.body_height;
+    if n < 3 || !(limit.is_finite() && limit > 0.0) {
+        return 0;
+    }
+    let max_radius = ((MAX_RADIUS_SECS / motion.frame_time_secs()).round() as usize).max(2);
+    let mut changed = vec![false; n];
+    for _ in 0..PASSES {
+        let steps = steps(&JointPositions::compute(motion));
+        let snapshot = motion.clone();
+        let mut any = false;
+        let mut next_free = 1;
+        for frame in 1..n {
+            if frame < next_free || steps[frame] <= limit {
+                continue;
+            }
+            let kept = |f: usize| keep.get(f).copied().unwrap_or(false);
+            if kept(frame) && kept(frame - 1) {
+                continue;
+            }
+            let (start, end) = region(&steps, frame, PACE_SHARE * limit, max_radius, keep);
+            if end <= start + 1 {
+                continue;
+            }
+            retime_region(motion, &snapshot, &steps, start, end);
+            changed[start + 1..end].iter_mut().for_each(|c| *c = true);
+            any = true;
+            next_free = end + 1;
+        }
+        if !any {
+            break;
+        }
+    }
+    changed.iter().filter(|&&c| c).count()
+}
+
+#[cfg(test)]
+mod tests {
+    use mosum_features::BodyConfig;
+    use mosum_motion::demo::{DemoConfig, demo};
+
+    use super::*;
+    use crate::cleanup::measure::largest_jump;
+
+    #[test]
+    fn a_pop_is_spread_over_its_neighbours_without_new_poses() {
+        let source = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&source, &BodyConfig::default()).unwrap();
+        let limit = largest_jump(&JointPositions::compute(&source), &body);
+        // Splice: frames 0..100, then 600..700 (a different pose): a pop at frame 100.
+        let frames: Vec<usize> = (0..100).chain(600..700).collect();
+        let mut popped = source.select_frames(&frames);
+        let before = largest_jump(&JointPositions::compute(&popped), &body);
+        assert!(before > 1.5 * limit, "the splice should pop: {before} vs {limit}");
+        let untouched = popped.clone();
+        let changed = even_out_jumps(&mut popped, &body, limit, &[]);
+        let after = largest_jump(&JointPositions::compute(&popped), &body);
+        assert!(changed > 0);
+        assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
+        // Far from the pop nothing moved.
+        for frame in (0..60).chain(140..200) {
+            assert_eq!(popped.frame_rotations(frame), untouched.frame_rotations(frame));
+        }
+    }
+
+    #[test]
+    fn kept_frames_stay_as_they_are() {
+        let source = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&source, &BodyConfig::default()).unwrap();
+        let limit = largest_jump(&JointPositions::compute(&source), &body);
+        let frames: Vec<usize> = (0..100).chain(600..700).collect();
+        let mut popped = source.select_frames(&frames);
+        let untouched = popped.clone();
+        let mut keep = vec![false; 200];
+        keep[100..].fill(true);
+        even_out_jumps(&mut popped, &body, limit, &keep);
+        for frame in 100..200 {
+            assert_eq!(popped.frame_rotations(frame), untouched.frame_rotations(frame));
+        }
+    }
+}
