@@ -23,7 +23,7 @@ struct Case {
 
 /// Size of `file`'s channel values as f64, MiB.
 fn data_mib(file: &BvhFile) -> f64 {
-    (file.values().len() * std::mem::size_of::<f64>()) as f64 / (1024.0 * 1024.0)
+    std::mem::size_of_val(file.values()) as f64 / (1024.0 * 1024.0)
 }
 
 fn read(path: &Path) -> Option<BvhFile> {

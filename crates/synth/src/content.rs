@@ -176,6 +176,38 @@ fn subtract(range: Range<usize>, cover: &[ScoredRange]) -> Vec<Range<usize>> {
     out
 }
 
+/// `ranges` (disjoint, sorted) cut into pieces of about `chunk` frames (a range shorter than two
+/// chunks stays whole), each scored by the best of `scored` that overlaps it. When the target
+/// cannot hold every protected frame, the planner then gives up the least distinctive second of
+/// a long run instead of the whole run. Whether that keeps more depends on the clip's cut points,
+/// so the plan is tried both ways. *Measured here* (0.5x, distinctive windows intact, whole ->
+/// chunked): ballet 0.83 -> 0.90 (two 2.5 s runs were dropped to save 1.1 s), pirouette
+/// 0.12 -> 0.58, but dancing41-1 0.91 -> 0.82.
+fn chunked(ranges: &[ScoredRange], scored: &[ScoredRange], chunk: usize) -> Vec<ScoredRange> {
+    let chunk = chunk.max(1);
+    let mut out = Vec::new();
+    for range in ranges {
+        let pieces = (range.range.len() / chunk).max(1);
+        if pieces < 2 {
+            out.push(range.clone());
+            continue;
+        }
+        let bounds: Vec<usize> =
+            (0..=pieces).map(|i| range.range.start + i * range.range.len() / pieces).collect();
+        for pair in bounds.windows(2) {
+            let piece = pair[0]..pair[1];
+            let score = scored
+                .iter()
+                .filter(|s| s.range.start < piece.end && piece.start < s.range.end)
+                .map(|s| s.score)
+                .fold(f32::NEG_INFINITY, f32::max);
+            let score = if score.is_finite() { score } else { range.score };
+            out.push(ScoredRange { range: piece, score });
+        }
+    }
+    out
+}
+
 /// The protected ranges (frames of the analysed motion, disjoint, sorted), in two tiers.
 ///
 /// Top ([`DISTINCTIVE_PRIORITY`] plus a nearest-repeat distance): the distinctive `windows`,
@@ -189,6 +221,7 @@ fn protected_ranges(
     timeline: &Timeline,
     windows: &[SourceWindow],
     follow_through: usize,
+    chunk: Option<usize>,
 ) -> Vec<ScoredRange> {
     let frames = timeline.num_frames;
     let distinctive: Vec<ScoredRange> = windows
@@ -216,7 +249,10 @@ fn protected_ranges(
         }
         second.push(ScoredRange { range, score: UNIQUE_PRIORITY + segment.score });
     }
-    let top = merge(top);
+    let top = match chunk {
+        Some(chunk) => chunked(&merge(top.clone()), &top, chunk),
+        None => merge(top),
+    };
     let mut out = top.clone();
     for segment in merge(second) {
         for range in subtract(segment.range.clone(), &top) {
@@ -225,6 +261,41 @@ fn protected_ranges(
     }
     out.sort_by_key(|r| r.range.start);
     out
+}
+
+/// How a plan ranks among the relaxation attempts: distinctive windows played whole, then kept
+/// frames of the top tier, then of the second.
+type PlanRank = (usize, (usize, usize));
+
+/// How many of `windows` (frames of a `frames`-frame source) `times` plays whole: every frame of
+/// the window, in order, on consecutive output frames.
+fn windows_played_whole(times: &TimeMap, windows: &[SourceWindow], frames: usize) -> usize {
+    // run[f]: the longest run of consecutive source frames f, f + 1, ... played on consecutive
+    // output frames.
+    let mut run = vec![0usize; frames + 1];
+    let times = times.times();
+    let whole = |t: f64| (t.fract() == 0.0).then_some(t as usize).filter(|&f| f < frames);
+    let mut i = times.len();
+    let mut length = 0usize;
+    let mut next: Option<usize> = None;
+    while i > 0 {
+        i -= 1;
+        match whole(times[i]) {
+            Some(f) => {
+                length = if next == Some(f + 1) { length + 1 } else { 1 };
+                run[f] = run[f].max(length);
+                next = Some(f);
+            }
+            None => {
+                length = 0;
+                next = None;
+            }
+        }
+    }
+    windows
+        .iter()
+        .filter(|w| w.start_frame < frames && run[w.start_frame] >= w.end_frame - w.start_frame)
+        .count()
 }
 
 /// Converts user ranges (input frames or seconds) to frames of the analysed motion.
@@ -355,7 +426,9 @@ pub(crate) fn retime_content(
         Vec::new()
     };
     let follow_through = (config.follow_through_secs.max(0.0) * fps).round() as usize;
-    let protected = protected_ranges(&timeline, &windows, follow_through);
+    let protected = protected_ranges(&timeline, &windows, follow_through, None);
+    let chunked_protected =
+        protected_ranges(&timeline, &windows, follow_through, Some(fps.round() as usize));
     let keep = user_ranges(&config.keep, input_fps, fps, frames);
     let drop = user_ranges(&config.drop, input_fps, fps, frames);
     progress(Progress { stage: "plan", fraction: 0.3 });
@@ -378,17 +451,23 @@ pub(crate) fn retime_content(
     };
     let unique_only: Vec<ScoredRange> =
         protected.iter().filter(|r| r.score >= top).cloned().collect();
+    let chunked_unique_only: Vec<ScoredRange> =
+        chunked_protected.iter().filter(|r| r.score >= top).cloned().collect();
     // Looser cut points (more candidates, shorter runs) before giving up a unique segment.
     let loose = PlanConfig {
         cost_percentile: (config.plan.cost_percentile * 2.0).min(100.0),
         min_run_secs: config.plan.min_run_secs * 0.6,
         ..config.plan.clone()
     };
-    let attempts: [(&[ScoredRange], &PlanConfig); 5] = [
+    let attempts: [(&[ScoredRange], &PlanConfig); 9] = [
         (&protected, &config.plan),
+        (&chunked_protected, &config.plan),
         (&unique_only, &config.plan),
+        (&chunked_unique_only, &config.plan),
         (&protected, &loose),
+        (&chunked_protected, &loose),
         (&unique_only, &loose),
+        (&chunked_unique_only, &loose),
         (&[], &config.plan),
     ];
     // A plan that had to drop protected frames is kept only if no looser protection does better:
@@ -403,18 +482,23 @@ pub(crate) fn retime_content(
     let unique_kept = |plan: &Plan| -> (usize, usize) {
         (kept_in(plan, top, f32::INFINITY), kept_in(plan, UNIQUE_PRIORITY, top))
     };
+    // Plans are ranked by the distinctive windows they play whole, then by protected frames.
+    let rank = |plan: &Plan| -> PlanRank {
+        (windows_played_whole(&plan.time_map(), &windows, frames), unique_kept(plan))
+    };
     let total_in = |low: f32, high: f32| -> usize {
         protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
     };
     let unique_total = (total_in(top, f32::INFINITY), total_in(UNIQUE_PRIORITY, top));
-    let mut best: Option<(Plan, Vec<ScoredRange>)> = None;
+    let mut best: Option<(Plan, Vec<ScoredRange>, PlanRank)> = None;
     let mut failures = Vec::new();
     for (ranges, plan_config) in attempts {
         match plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config) {
             Ok(plan) => {
                 let kept = unique_kept(&plan);
-                if best.as_ref().is_none_or(|(b, _)| kept > unique_kept(b)) {
-                    best = Some((plan, ranges.to_vec()));
+                let ranked = rank(&plan);
+                if best.as_ref().is_none_or(|(_, _, b)| ranked > *b) {
+                    best = Some((plan, ranges.to_vec(), ranked));
                 }
                 if kept >= unique_total {
                     break;
@@ -435,7 +519,7 @@ pub(crate) fn retime_content(
             Err(error) => return Err(error.into()),
         }
     }
-    let Some((plan, protected)) = best else {
+    let Some((plan, protected, _)) = best else {
         return Err(RetimeError::NoPlan(failures.join("; ")));
     };
     let times = plan.time_map();

@@ -120,24 +120,28 @@ fn drop_short_runs(flags: &mut [bool], min_len: usize) {
     }
 }
 
+/// What [`restore`] reads.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sources<'a> {
+    /// The source at its own rate.
+    pub(crate) input: &'a Motion,
+    /// The source at the synthesis rate, each frame `k` at input frame `k * stride`.
+    pub(crate) internal: &'a Motion,
+    /// Input frames per synthesis-rate frame.
+    pub(crate) stride: f64,
+    /// The method's result at the synthesis rate.
+    pub(crate) synthesized: &'a Motion,
+    /// Source time (synthesis-rate frames) of every synthesized frame.
+    pub(crate) synthesized_times: &'a [f64],
+    /// The world up axis (unit).
+    pub(crate) up: DVec3,
+}
+
 /// Restores the input's detail in `output` (the synthesized motion resampled to the input's
-/// frame time) where it plays the source.
-///
-/// `input`: the source at its own rate; `internal`: the source at the synthesis rate, each frame
-/// `k` at input frame `k * stride`; `synthesized`: the method's result at the synthesis rate,
-/// with `synthesized_times` its source times (synthesis-rate frames); `out_times`: for every
-/// output frame, its time in synthesized frames; `up`: the world up axis (unit). With `stride <= 1` there is nothing to restore
-/// and only the time map is built.
-pub(crate) fn restore(
-    output: &mut Motion,
-    input: &Motion,
-    internal: &Motion,
-    synthesized: &Motion,
-    synthesized_times: &[f64],
-    out_times: &[f64],
-    stride: f64,
-    up: DVec3,
-) -> Restored {
+/// frame time, output frame `j` at synthesized time `out_times[j]`) where it plays the source.
+/// With `stride <= 1` there is nothing to restore and only the time map is built.
+pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f64]) -> Restored {
+    let Sources { input, internal, stride, synthesized, synthesized_times, up } = sources;
     let n = synthesized.num_frames().min(synthesized_times.len());
     let ok = plays_source(synthesized, internal, synthesized_times, up);
     let weight = ramp(&ok);
@@ -236,16 +240,15 @@ mod tests {
             .with_frame_time(input.frame_time_secs())
             .unwrap();
         let before = output.clone();
-        let restored = restore(
-            &mut output,
-            &input,
-            &internal,
-            &synthesized,
-            &times,
-            &out_times,
-            4.0,
-            DVec3::Y,
-        );
+        let sources = Sources {
+            input: &input,
+            internal: &internal,
+            stride: 4.0,
+            synthesized: &synthesized,
+            synthesized_times: &times,
+            up: DVec3::Y,
+        };
+        let restored = restore(&mut output, sources, &out_times);
         // Well inside the first stretch: exact copies of input frames 400 + j.
         for j in [40usize, 100, 200, 300] {
             let source = 400 + j;
@@ -271,16 +274,15 @@ mod tests {
         let synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
         let out_times: Vec<f64> = (0..30).map(f64::from).collect();
         let mut output = synthesized.clone();
-        let restored = restore(
-            &mut output,
-            &internal,
-            &internal,
-            &synthesized,
-            &times,
-            &out_times,
-            1.0,
-            DVec3::Y,
-        );
+        let sources = Sources {
+            input: &internal,
+            internal: &internal,
+            stride: 1.0,
+            synthesized: &synthesized,
+            synthesized_times: &times,
+            up: DVec3::Y,
+        };
+        let restored = restore(&mut output, sources, &out_times);
         assert_eq!(restored.times.times(), &times[..]);
         assert_eq!(output.rotations(), synthesized.rotations());
     }

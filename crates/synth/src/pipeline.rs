@@ -358,16 +358,15 @@ fn synthesize(
         .with_frame_time(motion.frame_time_secs())?;
     let nearest = |t: f64, len: usize| (t.round() as usize).min(len.saturating_sub(1));
     let meta = features.meta();
-    let restored = detail::restore(
-        &mut output,
-        motion,
-        &internal,
-        &synthesized.motion,
-        synthesized.times.times(),
-        out_map.times(),
+    let sources = detail::Sources {
+        input: motion,
+        internal: &internal,
         stride,
-        meta.body.up.unit(),
-    );
+        synthesized: &synthesized.motion,
+        synthesized_times: synthesized.times.times(),
+        up: meta.body.up.unit(),
+    };
+    let restored = detail::restore(&mut output, sources, out_map.times());
     let time_map = restored.times;
     let num_feet = synthesized.contacts.num_feet();
     let mut labels = Vec::with_capacity(target * num_feet);

@@ -117,8 +117,8 @@ fn pull_runs_inside(
     let mut frame = 0;
     for &(s, e) in runs.iter().chain(std::iter::once(&(n, n))) {
         let next = (s < n).then(|| shifts[s]);
-        for f in frame..s {
-            shifts[f] = match (previous, next) {
+        for (f, shift) in shifts.iter_mut().enumerate().take(s).skip(frame) {
+            *shift = match (previous, next) {
                 (Some((end, a)), Some(b)) => {
                     let u = (f + 1 - end) as f64 / (s + 1 - end) as f64;
                     [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]
@@ -197,7 +197,7 @@ fn blocks(keep: &[bool], min_gap: usize) -> Vec<(usize, usize)> {
     let mut runs: Vec<(usize, usize)> = Vec::new();
     let mut start = None;
     for frame in 0..=n {
-        let on = frame < n && keep[frame];
+        let on = keep.get(frame).copied().unwrap_or(false);
         match (on, start) {
             (true, None) => start = Some(frame),
             (false, Some(s)) => {
@@ -215,7 +215,7 @@ fn blocks(keep: &[bool], min_gap: usize) -> Vec<(usize, usize)> {
 
 /// Frames below which a gap between two kept runs is moved with them ([`blocks`]).
 fn min_gap_frames(frame_time_secs: f64) -> usize {
-    half_window(MIN_GAP_SECS, frame_time_secs) * 2 + 1
+    half_window(MIN_GAP_SECS, frame_time_secs).saturating_mul(2).saturating_add(1)
 }
 
 /// The corrected path with every run of `keep` frames moved rigidly: inside a run the

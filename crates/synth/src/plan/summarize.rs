@@ -163,12 +163,30 @@ fn summarize_spans(
             result = summarize_span(&sub, protection, &span, shares[index], pins, true, config)?;
         }
         let merge_with = match result {
-            Some(runs) => {
+            // Frames a span gave up (dropped segments) go to the next span, so the shares
+            // still sum to the target.
+            Some((runs, played)) if played == shares[index] || index + 1 < spans.len() => {
+                let given_up = shares[index] - played;
+                shares[index] = played;
+                if let Some(next) = shares.get_mut(index + 1) {
+                    *next += given_up;
+                }
                 done.push(
                     runs.into_iter().map(|r| r.start + span.start..r.end + span.start).collect(),
                 );
                 index += 1;
                 continue;
+            }
+            // The last span gave frames up: plan it again together with the one before.
+            Some(_) if index > 0 => {
+                done.pop();
+                index -= 1;
+                index + 1
+            }
+            Some(_) => {
+                return Err(infeasible(
+                    "the --keep ranges, or the clip's cut points, do not allow it".into(),
+                ));
             }
             None if !can_grow => {
                 return Err(infeasible(
@@ -202,10 +220,10 @@ fn summarize_spans(
     Ok(route)
 }
 
-/// One span's summary (frames of the span); with `drop`, dropping the least unique segments
-/// inside it while it cannot hold them and then restoring the most unique ones that fit.
-/// `None` if there is no summary of `share` frames (with `drop`: even without the span's
-/// droppable segments).
+/// One span's summary (frames of the span) and the frames it plays; with `drop`, dropping the
+/// least unique segments inside it while it cannot hold them (their frames leave the share)
+/// and then restoring the most unique ones that fit (theirs come back). `None` if there is no
+/// summary of `share` frames (with `drop`: even without the span's droppable segments).
 #[allow(clippy::too_many_arguments)]
 fn summarize_span(
     sub: &Context,
@@ -215,8 +233,11 @@ fn summarize_span(
     pins: Pins,
     drop: bool,
     config: &PlanConfig,
-) -> Result<Option<Route>, PlanError> {
-    let attempt = |protection: &Protection| -> Result<Option<Route>, PlanError> {
+) -> Result<Option<(Route, usize)>, PlanError> {
+    let kept_in = |protection: &Protection| -> usize {
+        protection.protected_mask()[span.clone()].iter().filter(|p| **p).count()
+    };
+    let attempt = |protection: &Protection, share: usize| -> Result<Option<Route>, PlanError> {
         let protected = &protection.protected_mask()[span.clone()];
         let forbidden = &protection.forbidden_mask()[span.clone()];
         if protected.iter().filter(|p| **p).count() > share {
@@ -224,22 +245,30 @@ fn summarize_span(
         }
         summarize(sub, protected, forbidden, share, pins, config)
     };
+    // A dropped segment's frames leave the span's share (the caller passes them on).
+    let mut share = share;
     let mut route = loop {
-        if let Some(route) = attempt(protection)? {
+        if let Some(route) = attempt(protection, share)? {
             break route;
         }
+        let before = kept_in(protection);
         if !drop || !protection.drop_least_unique_in(span) {
             return Ok(None);
         }
+        share = share.saturating_sub(before - kept_in(protection));
     };
     for index in protection.dropped_by_score_in(span).into_iter().take(MAX_RESTORES_PER_SPAN) {
+        let length = protection.segments[index].range.len();
         protection.set_kept(index, true);
-        match attempt(protection)? {
-            Some(better) => route = better,
+        match attempt(protection, share + length)? {
+            Some(better) => {
+                route = better;
+                share += length;
+            }
             None => protection.set_kept(index, false),
         }
     }
-    Ok(Some(route))
+    Ok(Some((route, share)))
 }
 
 /// Spans of about `nominal` frames covering `0..S`: each boundary is the frame nearest the
