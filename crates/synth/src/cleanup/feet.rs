@@ -142,9 +142,12 @@ fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
     out
 }
 
-/// Eased pins of foot joint `joint`. A run that overlaps frames marked in `keep` (copies of the
-/// source) leaves those frames where they are and pins its other frames to where the foot is
-/// at the nearest kept frame of the run; any other run is pinned to its mean position.
+/// Eased pins of foot joint `joint`, and how many runs they change. A run wholly inside frames
+/// marked in `keep` (copies of the source) is left alone unless its foot slides faster than
+/// `slide_cap` (file units per frame), then slowed to it; a run that overlaps kept frames leaves
+/// those where they are and pins its other frames to where the foot is at the nearest kept
+/// frame of the run; any other run is pinned to its mean position.
+#[allow(clippy::too_many_arguments)]
 fn pins(
     positions: &JointPositions,
     joint: usize,
@@ -153,19 +156,48 @@ fn pins(
     floor: f64,
     ease_frames: usize,
     keep: &[bool],
-) -> Pins {
+    slide_cap: Option<f64>,
+) -> (Pins, usize) {
     let n = positions.num_frames();
     let mut weight = vec![0.0; n];
     let mut offset = vec![DVec3::ZERO; n];
     let mut inside: Vec<Option<DVec3>> = vec![None; n];
+    let mut pinned = 0;
+    let up = body.up.unit();
     for &(start, end) in runs {
         let mean = (start..end).map(|frame| positions.at(frame, joint)).sum::<DVec3>()
             / (end - start) as f64;
         let lift = (floor - body.height(mean)).max(0.0);
-        let target = mean + body.up.unit() * lift;
-        inside[start..end].fill(Some(target));
+        let target = mean + up * lift;
         let is_kept = |f: usize| keep.get(f).copied().unwrap_or(false);
-        if (start..end).any(is_kept) {
+        if (start..end).all(is_kept) {
+            // A copy of the source: its foot does what the source's did, unless it slides
+            // faster than the source does on average; then its horizontal wander about the
+            // run's mean is scaled down to that pace (the least change that meets it).
+            let Some(cap) = slide_cap else { continue };
+            let path: f64 = (start + 1..end)
+                .map(|f| {
+                    let a = body.plane(positions.at(f - 1, joint));
+                    let b = body.plane(positions.at(f, joint));
+                    (b[0] - a[0]).hypot(b[1] - a[1])
+                })
+                .sum();
+            let pace = path / (end - start).saturating_sub(1).max(1) as f64;
+            if pace <= cap || pace <= 0.0 {
+                continue;
+            }
+            let shrink = 1.0 - cap / pace;
+            for (frame, slot) in inside.iter_mut().enumerate().take(end).skip(start) {
+                let p = positions.at(frame, joint);
+                let d = mean - p;
+                let horizontal = d - up * d.dot(up);
+                *slot = Some(p + horizontal * shrink);
+            }
+        } else {
+            inside[start..end].fill(Some(target));
+        }
+        pinned += 1;
+        if (start..end).any(is_kept) && !(start..end).all(is_kept) {
             // Nearest kept frame of the run: the last one before, or the first one after.
             let mut previous = vec![None; end - start];
             let mut last = None;
@@ -217,7 +249,7 @@ fn pins(
             weight[frame] = 1.0;
         }
     }
-    Pins { weight, inside, offset }
+    (Pins { weight, inside, offset }, pinned)
 }
 
 /// What [`pin`] did.
@@ -241,19 +273,27 @@ pub(crate) fn pin(
     floors: &[f64],
     ease_frames: usize,
     keep: &[bool],
+    slide_cap: Option<f64>,
 ) -> PinOutcome {
     let positions = JointPositions::compute(motion);
     let mut outcome = PinOutcome::default();
     let mut leg_pins = Vec::with_capacity(legs.len());
     for leg in legs {
         let mut make = |foot: usize| {
-            let mut foot_runs = runs(contacts, foot);
-            if !keep.is_empty() {
-                foot_runs.retain(|&(start, end)| !keep[start..end].iter().all(|&k| k));
-            }
-            outcome.runs += foot_runs.len();
+            let foot_runs = runs(contacts, foot);
             let joint = feet.joints[foot].joint;
-            pins(&positions, joint, &foot_runs, body, floors[foot], ease_frames, keep)
+            let (pins, pinned) = pins(
+                &positions,
+                joint,
+                &foot_runs,
+                body,
+                floors[foot],
+                ease_frames,
+                keep,
+                slide_cap,
+            );
+            outcome.runs += pinned;
+            pins
         };
         let ankle = make(leg.ankle);
         let toe = leg.toe.map(&mut make);

@@ -220,8 +220,17 @@ pub fn clean_up_keeping(
     let (legs, feet_skipped) = feet::legs(result.skeleton(), feet);
     let mut pinned = feet::PinOutcome::default();
     if config.pin_feet {
-        pinned =
-            feet::pin(result, &legs, feet, contacts, body, &source.foot_floors, ease_frames, keep);
+        pinned = feet::pin(
+            result,
+            &legs,
+            feet,
+            contacts,
+            body,
+            &source.foot_floors,
+            ease_frames,
+            keep,
+            source.foot_sliding.map(|s| s * body.body_height * result.frame_time_secs()),
+        );
     }
     let frames_lifted = if config.keep_above_floor {
         feet::keep_above_floor(result, &legs, feet, body, &source.foot_floors, ease_frames)

@@ -386,3 +386,43 @@ fn report_serializes() {
     assert_eq!(json["translation"], "in_place");
     assert!(json["foot_sliding_ratio_after"].is_number());
 }
+
+/// Kept frames (copies a content plan chose): their contact runs are left alone while their
+/// feet slide no faster than the source's on average, and slowed to that pace when they do;
+/// without translation control nothing else moves.
+#[test]
+fn kept_frames_keep_their_feet_unless_they_slide_too_fast() {
+    let setup = Setup::demo();
+    let keep = vec![true; setup.motion.num_frames()];
+    let config = CleanupConfig { translation: TranslationMode::Off, ..CleanupConfig::default() };
+    let clean_keeping = |result: &mut Motion, stats: &SourceStats| {
+        clean_up_keeping(result, &setup.contacts, &setup.body, &setup.feet, stats, &config, &keep)
+            .unwrap()
+    };
+    // No sliding cap (the source's is unknown): a kept copy stays exactly as it is.
+    let uncapped = SourceStats { foot_sliding: None, ..setup.stats.clone() };
+    let mut same = setup.motion.clone();
+    let report = clean_keeping(&mut same, &uncapped);
+    assert_eq!(report.contact_runs_pinned, 0);
+    assert_eq!(same.rotations(), setup.motion.rotations());
+    assert_eq!(same.translations(), setup.motion.translations());
+    // A kept copy that slides much more than the source (the demo's feet are planted, 1e-5 body
+    // heights per second): slowed towards the source's pace, here by more than 50 times.
+    let mut sliding = with_sliding(&setup);
+    let report = clean_keeping(&mut sliding, &setup.stats);
+    let (before, after) = (report.foot_sliding_before.unwrap(), report.foot_sliding_after.unwrap());
+    assert!(report.contact_runs_pinned > 0);
+    assert!(after < before / 50.0, "{before} -> {after}");
+    // The wrong number of kept flags is an error, not a panic.
+    let mut result = setup.motion.clone();
+    let error = clean_up_keeping(
+        &mut result,
+        &setup.contacts,
+        &setup.body,
+        &setup.feet,
+        &setup.stats,
+        &config,
+        &keep[1..],
+    );
+    assert!(matches!(error, Err(CleanupError::Shape { what: "kept frames", .. })));
+}
