@@ -165,6 +165,10 @@ fn main() {
             }
         }
     }
+    // `cargo bench -p mosum-cli --bench fit -- WORD` runs only the cases whose label has WORD.
+    if let Some(word) = std::env::args().skip(1).find(|a| !a.starts_with('-')) {
+        cases.retain(|case| case.label.contains(&word));
+    }
     println!("| case | best wall s | median wall s | peak MiB | data MiB | goal |");
     println!("|---|---|---|---|---|---|");
     for case in &cases {

@@ -342,6 +342,11 @@ pub(crate) struct CompareArgs {
     pub(crate) patch: PatchArgs,
     #[command(flatten)]
     pub(crate) content: ContentArgs,
+    /// Also retime with this trained model (from `mosum train`; repeatable), sampled from the
+    /// resized input with `--seed`.
+    #[cfg(feature = "neural")]
+    #[arg(long = "model", value_name = "MODEL.mosum")]
+    pub(crate) models: Vec<PathBuf>,
 }
 
 /// Arguments of `mosum view`.

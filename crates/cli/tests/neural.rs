@@ -92,3 +92,28 @@ fn fit_refuses_a_clip_with_another_skeleton_naming_the_model() {
     assert!(message.contains("m.mosum") && message.contains("skeleton"), "{message}");
     assert!(!dir.path().join("o.bvh").exists());
 }
+
+#[test]
+fn compare_runs_trained_models_beside_the_methods() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mosum(&["demo", "-o", "demo.bvh"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = mosum(
+        &["train", "demo.bvh", "--model", "ganimator", "--steps", "2", "-o", "g.mosum"],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = mosum(
+        &["compare", "demo.bvh", "--scale", "0.5", "--model", "g.mosum", "--json", "-o", "cmp"],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let text = report.to_string();
+    for name in ["resample", "seam", "patch", "content", "ganimator-g"] {
+        assert!(text.contains(&format!("\"{name}\"")), "{name} missing in {text}");
+    }
+    let written = dir.path().join("cmp").join("demo-ganimator-g.bvh");
+    let source = frames(&dir.path().join("demo.bvh"));
+    assert_eq!(frames(&written), source.div_ceil(2));
+}

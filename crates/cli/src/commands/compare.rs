@@ -82,6 +82,35 @@ fn builtin_runners<'a>(
     Ok(runners)
 }
 
+/// One runner per `--model`: the trained model read once, its skeleton checked against the
+/// clip's, then sampled from the resized input with `--seed` through the patch pipeline.
+#[cfg(feature = "neural")]
+fn model_runners(args: &CompareArgs) -> Result<Vec<Runner<'_>>> {
+    use mosum_neural::{SampleInit, SampleOptions};
+
+    use crate::commands::fit_model::retime_with_model;
+    use crate::commands::train::read_model;
+
+    let mut runners = Vec::new();
+    for path in &args.models {
+        let model = read_model(path)?;
+        let stem = path.file_stem().map(|s| s.to_string_lossy().to_lowercase()).unwrap_or_default();
+        let stem: String =
+            stem.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect();
+        let name = format!("{}-{}", model.kind().name(), stem);
+        let config = retime_config(&args.length, mosum_synth::Method::Resample, args.seed);
+        let options = SampleOptions { seed: args.seed, init: SampleInit::Source };
+        runners.push(Runner::new(name, move |loaded: &Loaded, _bar: &ProgressBar| {
+            model.check_skeleton(loaded.motion.skeleton()).with_context(|| {
+                format!("{}: cannot be retimed with the model {}", loaded.name, path.display())
+            })?;
+            let retimed = retime_with_model(&loaded.motion, &model, &config, &options)?;
+            Ok(Produced { motion: retimed.motion, copies: retimed.copies, note: None })
+        }));
+    }
+    Ok(runners)
+}
+
 /// How one runner fared.
 #[derive(Debug)]
 struct Outcome {
@@ -99,9 +128,12 @@ pub(crate) fn run(args: &CompareArgs, ui: &Ui) -> Result<()> {
         bail!("compare runs each method once; --variations needs `mosum fit --method patch`");
     }
     let codebook = args.content.codebook.as_deref().map(read_codebook).transpose()?;
-    // More ways of retiming (such as trained models) are more entries: `Runner::new(name, f)`
-    // with `f` retiming a loaded clip to the same length.
-    let runners = builtin_runners(args, codebook.as_ref())?;
+    // More ways of retiming are more entries: `Runner::new(name, f)` with `f` retiming a loaded
+    // clip to the same length.
+    #[allow(unused_mut)]
+    let mut runners = builtin_runners(args, codebook.as_ref())?;
+    #[cfg(feature = "neural")]
+    runners.extend(model_runners(args)?);
     let inputs: Vec<&Path> = args.input.input.iter().map(|p| p.as_path()).collect();
     let plans = match &args.output {
         Some(dir) => Some(output_plans(dir, &inputs, &runners, args.force)?),
