@@ -10,6 +10,7 @@ use mosum_features::BodyFrame;
 use mosum_motion::Motion;
 use mosum_motion::resample::sample;
 
+use crate::cleanup::guard::steps;
 use crate::cleanup::measure::JointPositions;
 
 /// Largest half-width of an evened region, seconds.
@@ -18,20 +19,6 @@ pub(super) const MAX_RADIUS_SECS: f64 = 0.4;
 const PACE_SHARE: f64 = 0.9;
 /// Passes over the motion (a pass may leave a smaller pop next to a region it evened).
 const PASSES: usize = 3;
-
-/// Largest joint move (file units) into each frame; shape (num_frames,), 0 for frame 0.
-fn steps(positions: &JointPositions) -> Vec<f64> {
-    let mut out = vec![0.0; positions.num_frames()];
-    for (frame, step) in out.iter_mut().enumerate().skip(1) {
-        *step = positions
-            .frame(frame - 1)
-            .iter()
-            .zip(positions.frame(frame))
-            .map(|(a, b)| (*b - *a).length())
-            .fold(0.0, f64::max);
-    }
-    out
-}
 
 /// The region `[start, end]` around the step into `frame` whose mean step is at most `pace`,
 /// growing one frame each side at a time up to `max_radius`, never into frames marked in

@@ -8,7 +8,7 @@ use mosum_motion::Motion;
 use crate::cleanup::measure::JointPositions;
 
 /// Largest joint move (file units) into each frame; shape (num_frames,), 0 for frame 0.
-fn steps(positions: &JointPositions) -> Vec<f64> {
+pub(super) fn steps(positions: &JointPositions) -> Vec<f64> {
     let mut out = vec![0.0; positions.num_frames()];
     for (frame, step) in out.iter_mut().enumerate().skip(1) {
         *step = positions
