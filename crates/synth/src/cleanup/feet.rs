@@ -146,7 +146,9 @@ fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
 /// marked in `keep` (copies of the source) is left alone unless its foot slides faster than
 /// `slide_cap` (file units per frame), then slowed to it; a run that overlaps kept frames leaves
 /// those where they are and pins its other frames to where the foot is at the nearest kept
-/// frame of the run; any other run is pinned to its mean position.
+/// frame of the run; any other run is pinned to its mean position. The ease into and out of a
+/// run lasts `ease_frames`, longer for a correction that would otherwise step further than
+/// `step_budget` (file units) in one frame.
 #[allow(clippy::too_many_arguments)]
 fn pins(
     positions: &JointPositions,
@@ -157,6 +159,7 @@ fn pins(
     ease_frames: usize,
     keep: &[bool],
     slide_cap: Option<f64>,
+    step_budget: f64,
 ) -> (Pins, usize) {
     let n = positions.num_frames();
     let mut weight = vec![0.0; n];
@@ -230,13 +233,24 @@ fn pins(
         // The correction at the run's first and last frame, faded out over the swing.
         let before = inside[start].unwrap_or(target) - positions.at(start, joint);
         let after = inside[end - 1].unwrap_or(target) - positions.at(end - 1, joint);
-        for frame in start.saturating_sub(ease_frames)..start {
-            let w = ease((start - frame) as f64 / (ease_frames + 1) as f64);
+        // A large correction eases over more frames, so that the step it adds stays within
+        // `step_budget` (the cubic ease's steepest step is 1.5 / (frames + 1) of it), up to four
+        // times the configured ease.
+        let longer = |correction: DVec3| -> usize {
+            if step_budget <= 0.0 || ease_frames == 0 {
+                return ease_frames;
+            }
+            let needed = (1.5 * correction.length() / step_budget).ceil() as usize;
+            needed.saturating_sub(1).clamp(ease_frames, 4 * ease_frames)
+        };
+        let (ease_in, ease_out) = (longer(before), longer(after));
+        for frame in start.saturating_sub(ease_in)..start {
+            let w = ease((start - frame) as f64 / (ease_in + 1) as f64);
             weight[frame] += w;
             offset[frame] += w * before;
         }
-        for frame in end..(end + ease_frames).min(n) {
-            let w = ease((frame + 1 - end) as f64 / (ease_frames + 1) as f64);
+        for frame in end..(end + ease_out).min(n) {
+            let w = ease((frame + 1 - end) as f64 / (ease_out + 1) as f64);
             weight[frame] += w;
             offset[frame] += w * after;
         }
@@ -274,6 +288,7 @@ pub(crate) fn pin(
     ease_frames: usize,
     keep: &[bool],
     slide_cap: Option<f64>,
+    step_budget: f64,
 ) -> PinOutcome {
     let positions = JointPositions::compute(motion);
     let mut outcome = PinOutcome::default();
@@ -291,6 +306,7 @@ pub(crate) fn pin(
                 ease_frames,
                 keep,
                 slide_cap,
+                step_budget,
             );
             outcome.runs += pinned;
             pins
