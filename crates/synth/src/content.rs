@@ -519,6 +519,14 @@ pub(crate) fn retime_content(
             Err(error) => return Err(error.into()),
         }
     }
+    // The same reason from several attempts is said once.
+    let mut reasons: Vec<String> = Vec::new();
+    for failure in failures {
+        if !reasons.contains(&failure) {
+            reasons.push(failure);
+        }
+    }
+    let failures = reasons;
     let Some((plan, protected, _)) = best else {
         return Err(RetimeError::NoPlan(failures.join("; ")));
     };
