@@ -1,27 +1,10 @@
 //! End-to-end tests of the `mosum` binary, run in temporary folders.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn mosum(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mosum"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the mosum binary runs")
-}
-
-fn code(output: &Output) -> i32 {
-    output.status.code().unwrap_or(-1)
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
+mod common;
+use common::{code, mosum, stderr, stdout};
 
 /// Reads a BVH file with our own parser.
 fn read(path: &Path) -> mosum_bvh::BvhFile {

@@ -1,20 +1,7 @@
 //! End-to-end tests of `mosum compare`: every method, one table or JSON, optional result files.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn mosum(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mosum"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the mosum binary runs")
-}
-
-fn frames_of(path: &Path) -> usize {
-    let bytes = std::fs::read(path).unwrap();
-    mosum_bvh::parse(&bytes, &mosum_bvh::ReadOptions::default()).unwrap().file.num_frames()
-}
+mod common;
+use common::{frames, mosum};
 
 #[test]
 fn compare_runs_every_method_to_the_same_length() {
@@ -35,7 +22,7 @@ fn compare_runs_every_method_to_the_same_length() {
         assert_eq!(evaluation["result"]["num_frames"], 400, "{name}");
         let coverage = evaluation["coverage"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&coverage), "{name}: coverage {coverage}");
-        assert_eq!(frames_of(&dir.path().join(format!("out/demo-{name}.bvh"))), 400);
+        assert_eq!(frames(&dir.path().join(format!("out/demo-{name}.bvh"))), 400);
     }
     // The content-aware default keeps the demo's unique figures; resampling does not.
     let intact = |i: usize| methods[i]["evaluation"]["distinctive"]["intact"].as_f64().unwrap();

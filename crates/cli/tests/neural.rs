@@ -1,25 +1,8 @@
 //! End-to-end tests of `mosum train` and `mosum fit --model` (a few training steps).
 #![cfg(feature = "neural")]
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn mosum(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mosum"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the mosum binary runs")
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn frames(path: &Path) -> usize {
-    let bytes = std::fs::read(path).unwrap();
-    mosum_bvh::parse(&bytes, &mosum_bvh::ReadOptions::default()).unwrap().file.num_frames()
-}
+mod common;
+use common::{frames, mosum, stderr};
 
 #[test]
 fn train_writes_a_model_and_its_loss_plot_and_fit_uses_it() {
