@@ -289,10 +289,14 @@ fn synthesize(
     mut external: Option<(&str, &mut ExternalSynthesis<'_>)>,
 ) -> Result<Retimed, RetimeError> {
     let mut watch = Stopwatch::new();
-    let internal = if motion.fps() > MAX_NATIVE_FPS {
-        resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS)?
+    // At or below MAX_NATIVE_FPS the input itself is the synthesis-rate motion: borrowed, not
+    // copied (a 100,000-frame clip's rotations are 140 MB).
+    let resampled;
+    let internal: &Motion = if motion.fps() > MAX_NATIVE_FPS {
+        resampled = resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS)?;
+        &resampled
     } else {
-        motion.clone()
+        motion
     };
     // Input frames per internal frame.
     let stride = internal.frame_time_secs() / motion.frame_time_secs();
@@ -301,7 +305,7 @@ fn synthesize(
     let internal_target =
         (target.saturating_sub(1) as f64 / stride - 1e-6).ceil().max(0.0) as usize + 1;
     watch.lap("resample input");
-    let features = encode(&internal, &config.features)?;
+    let features = encode(internal, &config.features)?;
     watch.lap("encode");
     let synthesized = match &config.method {
         _ if external.is_some() => {
@@ -313,7 +317,7 @@ fn synthesize(
         }
         Method::Content(content_config) => {
             match retime_content(
-                &internal,
+                internal,
                 &features,
                 internal_target,
                 motion.fps(),
@@ -360,7 +364,7 @@ fn synthesize(
     let meta = features.meta();
     let sources = detail::Sources {
         input: motion,
-        internal: &internal,
+        internal,
         stride,
         synthesized: &synthesized.motion,
         synthesized_times: synthesized.times.times(),
