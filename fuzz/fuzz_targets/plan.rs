@@ -37,7 +37,13 @@ fuzz_target!(|data: &[u8]| {
         drop: &drop,
         body: &body,
     };
-    let Ok(result) = plan(&input, target, &PlanConfig::default()) else { return };
+    // Half the inputs get a tiny table limit, so that the long-clip path (planning span by span)
+    // runs on these small motions too.
+    let config = match bytes.byte() {
+        b if b % 2 == 0 => PlanConfig::default(),
+        b => PlanConfig { max_dp_cells: 500 + usize::from(b) * 200, ..PlanConfig::default() },
+    };
+    let Ok(result) = plan(&input, target, &config) else { return };
     let times = result.time_map();
     assert_eq!(times.len(), target);
     for &t in times.times() {
