@@ -28,15 +28,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::backend::{default_device, random_windows, resize_time, rows_to_tensor, scalar};
+use crate::backend::{default_device, random_windows, resize_time, scalar};
 use crate::body::BodyTerms;
 use crate::layers::{ConvStack, LEAK};
 use crate::model::{Nets, NeuralModel, SourceInfo, load_module, module_bytes};
-use crate::train::Session;
+use crate::train::{MIN_FRAMES, Prepared, Session, prepare};
 use crate::{NeuralError, check};
-
-/// Fewest frames the generator makes or the discriminator sees.
-const MIN_FRAMES: usize = 12;
 
 /// Settings of the InGAN-based model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -323,16 +320,9 @@ pub(crate) fn train(
     config: &InganConfig,
     session: &mut Session<'_>,
 ) -> Result<NeuralModel, NeuralError> {
-    let frames = source.num_frames();
-    if frames < MIN_FRAMES * 2 {
-        return Err(NeuralError::TooShort { frames, needed: MIN_FRAMES * 2 });
-    }
-    let channels = source.num_channels();
-    let info = SourceInfo::of(source);
-    let device = default_device().autodiff();
-    let mut rng = ChaCha8Rng::seed_from_u64(session.options.seed);
+    let Prepared { frames: _, channels, info, device, mut rng, clip } =
+        prepare(source, session.options.seed)?;
     let body = BodyTerms::new(source, &device)?;
-    let clip = rows_to_tensor(source.data(), frames, channels, &device);
     let mut generator = Generator::new(channels, config, &mut rng, &device);
     let mut discriminator = Discriminator::new(channels, config, &mut rng, &device);
     let adam = AdamConfig::new().with_beta_1(0.5).with_beta_2(0.99);

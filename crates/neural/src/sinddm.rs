@@ -30,16 +30,13 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::backend::{
-    default_device, noise, pyramid_lengths, random_windows, resize_time, rows_to_tensor, scalar,
-    scaled_lengths,
+    default_device, noise, pyramid_lengths, random_windows, resize_time, scalar, scaled_lengths,
 };
 use crate::layers::{Conv, LEAK, Linear, sinusoidal};
 use crate::model::{Nets, NeuralModel, SampleInit, SourceInfo, load_module, module_bytes};
-use crate::train::Session;
+use crate::train::{MIN_FRAMES, Prepared, Session, prepare};
 use crate::{NeuralError, check};
 
-/// Fewest frames of any level.
-const MIN_FRAMES: usize = 12;
 /// Width of each sinusoidal embedding.
 const EMBED: usize = 32;
 
@@ -334,15 +331,8 @@ pub(crate) fn train(
     config: &SinddmConfig,
     session: &mut Session<'_>,
 ) -> Result<NeuralModel, NeuralError> {
-    let frames = source.num_frames();
-    if frames < MIN_FRAMES * 2 {
-        return Err(NeuralError::TooShort { frames, needed: MIN_FRAMES * 2 });
-    }
-    let channels = source.num_channels();
-    let info = SourceInfo::of(source);
-    let device = default_device().autodiff();
-    let mut rng = ChaCha8Rng::seed_from_u64(session.options.seed);
-    let clip = rows_to_tensor(source.data(), frames, channels, &device);
+    let Prepared { frames, channels, info, device, mut rng, clip } =
+        prepare(source, session.options.seed)?;
     let std = info.std_tensor(&device);
     let state = State {
         lengths: pyramid_lengths(frames, config.levels, config.coarsest_fraction, MIN_FRAMES),

@@ -3,11 +3,43 @@
 
 use std::time::Instant;
 
+use burn::tensor::{Device, Tensor};
 use mosum_features::FeatureMatrix;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::model::NeuralModel;
+use crate::backend::{default_device, rows_to_tensor};
+use crate::model::{NeuralModel, SourceInfo};
 use crate::{ModelConfig, NeuralError, ganimator, ingan, sinddm};
+
+/// Fewest frames at any scale of any model (a clip must have twice as many to train on).
+pub(crate) const MIN_FRAMES: usize = 12;
+
+/// What every model's training starts from: the clip's shape and normalization, the autodiff
+/// device, the seeded generator and the clip as a tensor `[1, channels, frames]`.
+pub(crate) struct Prepared {
+    pub(crate) frames: usize,
+    pub(crate) channels: usize,
+    pub(crate) info: SourceInfo,
+    pub(crate) device: Device,
+    pub(crate) rng: ChaCha8Rng,
+    pub(crate) clip: Tensor<3>,
+}
+
+/// Checks that `source` is long enough to train on and prepares it (see [`Prepared`]).
+pub(crate) fn prepare(source: &FeatureMatrix, seed: u64) -> Result<Prepared, NeuralError> {
+    let frames = source.num_frames();
+    if frames < MIN_FRAMES * 2 {
+        return Err(NeuralError::TooShort { frames, needed: MIN_FRAMES * 2 });
+    }
+    let channels = source.num_channels();
+    let info = SourceInfo::of(source);
+    let device = default_device().autodiff();
+    let rng = ChaCha8Rng::seed_from_u64(seed);
+    let clip = rows_to_tensor(source.data(), frames, channels, &device);
+    Ok(Prepared { frames, channels, info, device, rng, clip })
+}
 
 /// How long and how reproducibly to train.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
