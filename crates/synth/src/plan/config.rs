@@ -82,6 +82,10 @@ pub struct PlanConfig {
     pub max_cost_frames: usize,
     /// Largest summary DP table (source frames x output frames) allowed.
     pub max_dp_cells: usize,
+    /// Expansions' speed balance (see `balance`): the replays are chosen so that the mean joint
+    /// speed of the frames played stays within this share of the source's (0.03: within 3 %)
+    /// where the loops allow; 0 turns the balance off.
+    pub speed_tolerance: f64,
     /// Cost weights.
     pub weights: PlanWeights,
 }
@@ -101,6 +105,7 @@ impl Default for PlanConfig {
             in_place_range: 1.0,
             max_cost_frames: 2000,
             max_dp_cells: 40_000_000,
+            speed_tolerance: 0.03,
             weights: PlanWeights::default(),
         }
     }
@@ -131,7 +136,8 @@ impl PlanConfig {
                 return Err(bad(field, format!("must be positive, got {value}")));
             }
         }
-        let non_negative: [(&'static str, f64); 10] = [
+        let non_negative: [(&'static str, f64); 11] = [
+            ("speed_tolerance", self.speed_tolerance),
             ("drift_correction_secs", self.drift_correction_secs),
             ("in_place_range", self.in_place_range),
             ("weights.transition", w.transition),

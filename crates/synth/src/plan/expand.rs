@@ -14,10 +14,14 @@
 
 use std::ops::Range;
 
+use super::balance;
 use super::config::PlanConfig;
 use super::segments::Protection;
 use super::summarize::Route;
 use super::{Context, PlanError};
+
+/// Replays per loop and the replay cap they needed.
+type Counts = (Vec<usize>, usize);
 
 /// A chosen loop: replays `range`; `cost` is the cost of one replay.
 #[derive(Clone, Debug)]
@@ -51,19 +55,43 @@ pub(crate) fn expand(
             reason: "no loop over common material has a good cut point".into(),
         });
     }
-    let mut cap = config.max_replays;
     let shortest = loops.iter().map(|l| l.range.len()).min().unwrap_or(1);
-    let counts = loop {
-        if let Some(counts) = knapsack(&loops, cap, low, high, wanted, config.weights.slack) {
-            break counts;
+    // The clip plays once (its energy) and each replay adds its loop's energy: the speed
+    // balance (see `balance`) prices that energy so that the mean stays near the source's.
+    let energy = &context.energy;
+    let once: f64 = energy.iter().zip(forbidden).filter(|(_, gone)| !**gone).map(|(e, _)| e).sum();
+    let loop_energy: Vec<f64> =
+        loops.iter().map(|l| energy[l.range.clone()].iter().sum()).collect();
+    let mean_energy = energy.iter().map(|e| e.abs()).sum::<f64>() / energy.len().max(1) as f64;
+    let solve = |lambda: f64| -> Result<Option<(Counts, f64)>, PlanError> {
+        // Extra frames collect or avoid energy too: slack away from the wanted count costs
+        // the mean energy a frame could bring.
+        let prices = Prices {
+            lambda,
+            energy: &loop_energy,
+            slack: config.weights.slack + lambda.abs() * mean_energy,
+        };
+        let mut cap = config.max_replays;
+        loop {
+            if let Some(counts) = knapsack(&loops, &prices, cap, low, high, wanted) {
+                let (mut sum, mut frames) = (once, playable as f64);
+                for ((l, &m), e) in loops.iter().zip(&counts).zip(&loop_energy) {
+                    sum += m as f64 * e;
+                    frames += (m * l.range.len()) as f64;
+                }
+                return Ok(Some(((counts, cap), sum / frames.max(1.0))));
+            }
+            if cap * shortest > high + shortest {
+                return Ok(None);
+            }
+            cap += 1;
         }
-        if cap * shortest > high + shortest {
-            return Err(PlanError::Infeasible {
-                target,
-                reason: "the loops cannot add up to the target".into(),
-            });
-        }
-        cap += 1;
+    };
+    let Some((counts, cap)) = balance::balanced(0.0, config.speed_tolerance, solve)? else {
+        return Err(PlanError::Infeasible {
+            target,
+            reason: "the loops cannot add up to the target".into(),
+        });
     };
     Ok((route(forbidden, &loops, &counts), cap))
 }
@@ -92,6 +120,24 @@ fn choose_loops(
                 + w.stage * context.stage_distance(c.to, c.from),
         })
         .collect();
+    let cost_of = |range: &Range<usize>| {
+        w.transition * costs.normalized(context.cut_cost(range.start, range.end))
+            + w.seam
+            + w.stage * context.stage_distance(range.end, range.start)
+    };
+    // Stretches without a good cut point get their cheapest loop: any loop when the clip has
+    // no other, else only one within FALLBACK_MAX_NORMALIZED of the threshold.
+    let none_yet = all.is_empty();
+    for stretch in free_stretches(&blocked) {
+        if all.iter().any(|l| l.range.start >= stretch.start && l.range.end <= stretch.end) {
+            continue;
+        }
+        let Some(range) = cheapest_loop(context, &stretch) else { continue };
+        let normalized = costs.normalized(context.cut_cost(range.start, range.end));
+        if none_yet || normalized <= FALLBACK_MAX_NORMALIZED {
+            all.push(Loop { cost: cost_of(&range), range });
+        }
+    }
     // Weighted interval scheduling: the disjoint set of largest total len / (1 + cost), so the
     // loops cover as much common material as they can, cheap ones counting most.
     all.sort_by_key(|l| (l.range.end, l.range.start));
@@ -119,14 +165,72 @@ fn choose_loops(
     taken
 }
 
+/// Maximal stretches of frames that are neither protected nor forbidden, from the prefix count
+/// `blocked` of those that are.
+fn free_stretches(blocked: &[usize]) -> Vec<Range<usize>> {
+    let mut stretches: Vec<Range<usize>> = Vec::new();
+    for f in 0..blocked.len() - 1 {
+        if blocked[f + 1] == blocked[f] {
+            match stretches.last_mut() {
+                Some(r) if r.end == f => r.end = f + 1,
+                _ => stretches.push(f..f + 1),
+            }
+        }
+    }
+    stretches
+}
+
+/// Largest cost (over the cut threshold) of a stretch's cheapest loop when the clip has loops
+/// at good cut points elsewhere (a worse seam blends dissimilar poses).
+const FALLBACK_MAX_NORMALIZED: f64 = 2.0;
+
+/// Pairs examined per side of the search in [`cheapest_loop`]: stretches longer than this are
+/// searched on a grid (at most `MAX_LOOP_GRID^2` costs).
+const MAX_LOOP_GRID: usize = 400;
+
+/// The loop `i..j` inside `stretch` (at least twice `min_run` and 1 s long) of least transition cost, for a
+/// stretch of common material without a good cut point (a local minimum of the cost below the
+/// threshold): short clips and stretches between unique figures often have none, and without
+/// a loop of their own they are never repeated, which left the whole expansion to replay one
+/// calm stretch many times (cmu_martial_04 at 2x: one 1 s loop played 10 times) or, with no
+/// loop at all, fell back to patch synthesis. The knapsack still prices the loop by its cost.
+fn cheapest_loop(context: &Context, stretch: &Range<usize>) -> Option<Range<usize>> {
+    let run = context.frames.min_run;
+    // Twice the shortest run and at least 1 s: a loop is mostly its own blend below that
+    // (pirouette at 2x: a 0.5 s loop replayed 11 times, every frame of it blended).
+    let shortest = (2 * run).max(context.fps.round() as usize);
+    if stretch.len() < shortest {
+        return None;
+    }
+    let step = stretch.len().div_ceil(MAX_LOOP_GRID).max(1);
+    let mut best: Option<(f32, Range<usize>)> = None;
+    for i in (stretch.start..=stretch.end - shortest).step_by(step) {
+        for j in (i + shortest..=stretch.end).step_by(step) {
+            let cost = context.cut_cost(i, j.min(context.num_frames - 1));
+            if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+                best = Some((cost, i..j));
+            }
+        }
+    }
+    best.map(|(_, range)| range)
+}
+
+/// What the knapsack charges besides the loops' own costs: `lambda` times each replayed loop's
+/// energy (`energy`, one per loop) and `slack` per extra frame away from the wanted count.
+struct Prices<'a> {
+    lambda: f64,
+    energy: &'a [f64],
+    slack: f64,
+}
+
 /// Replay counts reaching `low..=high` extra frames at least cost, or `None`.
 fn knapsack(
     loops: &[Loop],
+    prices: &Prices<'_>,
     cap: usize,
     low: usize,
     high: usize,
     wanted: usize,
-    slack_weight: f64,
 ) -> Option<Vec<usize>> {
     let width = high + 1;
     let mut best = vec![f64::INFINITY; width];
@@ -137,7 +241,9 @@ fn knapsack(
         let previous = best.clone();
         for e in 0..width {
             for m in 1..=cap.min(e / len) {
-                let value = previous[e - m * len] + l.cost * (m * (m + 1) / 2) as f64;
+                let value = previous[e - m * len]
+                    + l.cost * (m * (m + 1) / 2) as f64
+                    + prices.lambda * prices.energy[index] * m as f64;
                 if value < best[e] {
                     best[e] = value;
                     choice[index * width + e] = m as u16;
@@ -145,7 +251,7 @@ fn knapsack(
             }
         }
     }
-    let score = |e: usize| best[e] + slack_weight * e.abs_diff(wanted) as f64;
+    let score = |e: usize| best[e] + prices.slack * e.abs_diff(wanted) as f64;
     let mut e = (low..=high)
         .filter(|&e| best[e].is_finite())
         .min_by(|&a, &b| score(a).total_cmp(&score(b)))?;

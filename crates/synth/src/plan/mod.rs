@@ -16,6 +16,7 @@
 //! that the analysis saw; every duration in [`PlanConfig`] is in seconds and converted at the
 //! motion's rate). Lengths in costs are in body heights.
 
+mod balance;
 mod blend;
 mod config;
 pub mod cost;

@@ -384,3 +384,33 @@ fn span_boundaries_avoid_protected_frames_and_shares_sum_to_the_target() {
         assert!(*share >= kept, "{span:?} holds its protected frames");
     }
 }
+
+/// Mean energy (joint speed over the clip's mean, minus 1) of the source frames the pieces play.
+fn played_energy(plan: &Plan, energy: &[f64]) -> f64 {
+    let (sum, count) = plan.pieces.iter().fold((0.0, 0usize), |(sum, count), p| {
+        (sum + energy[p.source.clone()].iter().sum::<f64>(), count + p.source.len())
+    });
+    sum / count.max(1) as f64
+}
+
+#[test]
+fn expansion_speed_balance_brings_the_played_speed_toward_the_source() {
+    let f = fixture();
+    let context = Context::new(&input(f, &[], &[]), &PlanConfig::default()).unwrap();
+    let energy = |tolerance: f64, target: usize| {
+        let config = PlanConfig { speed_tolerance: tolerance, ..PlanConfig::default() };
+        let plan = plan(&input(f, &[], &[]), target, &config).unwrap();
+        assert_eq!(plan.pieces.iter().map(|p| p.frames).sum::<usize>(), target);
+        played_energy(&plan, &context.energy)
+    };
+    // The demo's loops are already within the default 3 % (the plan is then left alone); a
+    // tight tolerance must move the replays' mix toward the source's mean speed.
+    for factor in [3, 4, 8] {
+        let target = f.motion.num_frames() * factor;
+        let (off, default, tight) =
+            (energy(0.0, target), energy(0.03, target), energy(0.001, target));
+        assert!(off.abs() <= 0.03, "{factor}x: unbalanced {off}");
+        assert_eq!(default, off, "{factor}x: a plan within the tolerance is kept");
+        assert!(tight.abs() < 0.5 * off.abs(), "{factor}x: balanced {tight}, unbalanced {off}");
+    }
+}
