@@ -248,9 +248,15 @@ pub(crate) struct PatchArgs {
     #[arg(long, value_name = "K")]
     pub(crate) variations: Option<usize>,
     /// Initialize by chunks of this many frames (at ~30 fps) played at their own speed, skipped
-    /// or repeated to fit; 0 (the default) initializes by GenMM's plain resample.
+    /// or repeated to fit; 0 (the default): expansions start from a plan that loops material at
+    /// good transition points and keeps the source's mean joint speed, summaries from GenMM's
+    /// plain resample.
     #[arg(long, value_name = "FRAMES", default_value_t = 0)]
     pub(crate) chunk: usize,
+    /// Start expansions from GenMM's plain resample too (it slows the coarse levels down, and the
+    /// result tends to pick the calmer material).
+    #[arg(long, conflicts_with = "chunk")]
+    pub(crate) plain_init: bool,
     /// How much worse a source patch may be and still be taken to keep the motion advancing
     /// instead of freezing on one patch; 0 is GenMM's plain nearest patch.
     #[arg(long, default_value_t = 3.0)]

@@ -10,8 +10,8 @@ use std::time::Instant;
 
 use mosum_analysis::{AnalysisError, Codebook};
 use mosum_features::{
-    ContactConfig, Contacts, EncodeConfig, FeatureError, FeatureMatrix, decode, decode_contacts,
-    encode,
+    BodyFrame, ContactConfig, Contacts, EncodeConfig, FeatureError, FeatureMatrix, decode,
+    decode_contacts, encode,
 };
 use mosum_motion::resample::resample_to_frame_time;
 use mosum_motion::{Motion, MotionError};
@@ -22,7 +22,7 @@ use crate::content::{ContentConfig, ContentReport, retime_content};
 use crate::detail;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
-use crate::plan::PlanError;
+use crate::plan::{self, PlanConfig, PlanError, PlanInput};
 use crate::resample;
 use crate::seam::{self, SeamConfig};
 use crate::target::{TargetError, TargetLength};
@@ -313,7 +313,17 @@ fn synthesize(
             synthesize_external(&features, internal_target, internal.num_frames(), name, run)?
         }
         Method::Patch(patch_config) => {
-            synthesize_patch(&features, internal_target, patch_config, config.seed, progress)?
+            let planned = (patch_config.init == patch::PatchInit::Planned)
+                .then(|| planned_times(internal, &features.meta().body, internal_target))
+                .flatten();
+            synthesize_patch(
+                &features,
+                internal_target,
+                patch_config,
+                config.seed,
+                planned.as_deref(),
+                progress,
+            )?
         }
         Method::Content(content_config) => {
             match retime_content(
@@ -340,8 +350,12 @@ fn synthesize(
                     let mut result = synthesize_patch(
                         &features,
                         internal_target,
-                        &PatchConfig::default(),
+                        &PatchConfig {
+                            init: patch::PatchInit::OrderKeeping,
+                            ..PatchConfig::default()
+                        },
                         config.seed,
+                        None,
                         progress,
                     )?;
                     result.fallback = Some(format!("patch synthesis, because {reason}"));
@@ -378,6 +392,15 @@ fn synthesize(
         labels.extend_from_slice(
             synthesized.contacts.frame(nearest(t, synthesized.contacts.num_frames())),
         );
+    }
+    // Contacts as the synthesis carried them, and as the result's own feet show them (the
+    // measure's labels): a kept copy's contacts are the source's, so its feet are handled where
+    // a metric sees a contact too.
+    let seen = Contacts::compute(&output, &meta.body, &meta.feet, &ContactConfig::default())?;
+    if seen.num_feet() == num_feet && seen.num_frames() == target {
+        for (label, &also) in labels.iter_mut().zip(seen.labels()) {
+            *label |= also;
+        }
     }
     let contacts = Contacts::from_labels(target, num_feet, labels)
         .ok_or(RetimeError::Internal("contact labels shape"))?;
@@ -456,22 +479,50 @@ fn synthesize_external(
     })
 }
 
+/// Largest distance from 1 of the played speed of a plan that [`patch::PatchInit::Planned`]
+/// starts from; a plan that the speed balance could not bring closer (its cut points allow
+/// only calm loops, say) is not used.
+const PLANNED_MAX_SPEED_ERROR: f64 = 0.06;
+
+/// Source times (frames of `motion`) of an exact-length plan of `target` frames with nothing
+/// protected, for [`patch::PatchInit::Planned`]; `None` for a summary, when the clip has no plan
+/// (too short, no cut points) or none that plays at the source's mean joint speed (within
+/// [`PLANNED_MAX_SPEED_ERROR`]), and the synthesis then starts from the plain resample.
+fn planned_times(motion: &Motion, body: &BodyFrame, target: usize) -> Option<Vec<f64>> {
+    // Summaries start from the plain resample: from a balanced plan, 01_01 and cmu_salsa_10 at
+    // 0.5x came out at 0.89x and 0.88x of the source's joint speed (0.5x: 1.03x and 0.90x from
+    // the resample), pirouette and cmu_martial_04 at 2x at 1.12x and 1.01x (0.75x and 0.78x).
+    if target < motion.num_frames() {
+        return None;
+    }
+    let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
+    let plan = plan::plan(&input, target, &PlanConfig::default()).ok()?;
+    if (plan.played_speed - 1.0).abs() > PLANNED_MAX_SPEED_ERROR {
+        return None;
+    }
+    let times = plan.time_map().times().to_vec();
+    (times.len() == target).then_some(times)
+}
+
 fn synthesize_patch(
     features: &FeatureMatrix,
     target: usize,
     patch_config: &PatchConfig,
     seed: u64,
+    planned: Option<&[f64]>,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Synthesized, RetimeError> {
     let seed = match patch_config.init {
-        patch::PatchInit::OrderKeeping | patch::PatchInit::SpeedKeeping { .. } => None,
         patch::PatchInit::Noisy { .. } => Some(seed),
+        _ => None,
     };
-    let result = patch::synthesize(view(features)?, target, patch_config, seed, &mut |p| {
+    let mut report = |p: &patch::Progress| {
         let done = p.level as f64 * p.iterations as f64 + p.iteration as f64;
         let total = (p.levels * p.iterations).max(1) as f64;
         progress(Progress { stage: "patch synthesis", fraction: done / total })
-    })?;
+    };
+    let result =
+        patch::synthesize_from(view(features)?, target, patch_config, seed, planned, &mut report)?;
     let synthesized = features.with_data(target, result.data)?;
     Ok(Synthesized {
         motion: decode(&synthesized)?,

@@ -151,7 +151,8 @@ fn patch_config(args: &PatchArgs) -> Result<PatchConfig> {
     };
     let init = match args.variations {
         Some(_) => PatchInit::Noisy { noise_scale: args.noise },
-        None if args.chunk == 0 => PatchInit::OrderKeeping,
+        None if args.plain_init => PatchInit::OrderKeeping,
+        None if args.chunk == 0 => PatchInit::Planned,
         None => PatchInit::SpeedKeeping { chunk_frames: args.chunk },
     };
     let config = PatchConfig {

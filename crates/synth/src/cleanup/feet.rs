@@ -173,35 +173,30 @@ fn pins(
         let lift = (floor - body.height(mean)).max(0.0);
         let target = mean + up * lift;
         let is_kept = |f: usize| keep.get(f).copied().unwrap_or(false);
-        if (start..end).all(is_kept) {
-            // A copy of the source: its foot does what the source's did, unless it slides
-            // faster than the source does on average; then its horizontal wander about the
-            // run's mean is scaled down to that pace (the least change that meets it).
-            let Some(cap) = slide_cap else { continue };
-            let path: f64 = (start + 1..end)
-                .map(|f| {
-                    let a = body.plane(positions.at(f - 1, joint));
-                    let b = body.plane(positions.at(f, joint));
-                    (b[0] - a[0]).hypot(b[1] - a[1])
-                })
-                .sum();
-            let pace = path / (end - start).saturating_sub(1).max(1) as f64;
-            if pace <= cap || pace <= 0.0 {
-                continue;
-            }
-            let shrink = 1.0 - cap / pace;
-            for (frame, slot) in inside.iter_mut().enumerate().take(end).skip(start) {
-                let p = positions.at(frame, joint);
-                let d = mean - p;
-                let horizontal = d - up * d.dot(up);
-                *slot = Some(p + horizontal * shrink);
+        let all_kept = (start..end).all(is_kept);
+        // Kept frames (copies of the source) keep their foot path, unless it slides faster than
+        // the source does on average (`slide_cap`); then its horizontal wander about its mean
+        // is scaled down to that pace (the least change that meets it).
+        let kept: Vec<usize> = (start..end).filter(|&f| is_kept(f)).collect();
+        let capped = slide_cap.and_then(|cap| capped_wander(positions, joint, &kept, body, cap));
+        if all_kept {
+            let Some(capped) = &capped else { continue };
+            for (&frame, &p) in kept.iter().zip(capped) {
+                inside[frame] = Some(p);
             }
         } else {
             inside[start..end].fill(Some(target));
         }
         pinned += 1;
-        if (start..end).any(is_kept) && !(start..end).all(is_kept) {
-            // Nearest kept frame of the run: the last one before, or the first one after.
+        if !kept.is_empty() && !all_kept {
+            // Kept frames stay (capped), the others are pinned to the foot at the nearest kept
+            // frame of the run: the last one before, or the first one after.
+            let at = |frame: usize| -> DVec3 {
+                match &capped {
+                    Some(c) => c[kept.binary_search(&frame).unwrap_or(0)],
+                    None => positions.at(frame, joint),
+                }
+            };
             let mut previous = vec![None; end - start];
             let mut last = None;
             for frame in start..end {
@@ -227,7 +222,7 @@ fn pins(
                     (None, Some(n)) => n,
                     (None, None) => frame,
                 };
-                inside[frame] = Some(positions.at(nearest, joint));
+                inside[frame] = Some(at(nearest));
             }
         }
         // The correction at the run's first and last frame, faded out over the swing.
@@ -264,6 +259,45 @@ fn pins(
         }
     }
     (Pins { weight, inside, offset }, pinned)
+}
+
+/// The positions of foot joint `joint` at `frames` (consecutive frames of one contact run) with
+/// their horizontal wander about their mean scaled down so that the foot's mean horizontal step
+/// is `cap` (file units per frame); `None` when it is already at most `cap`.
+fn capped_wander(
+    positions: &JointPositions,
+    joint: usize,
+    frames: &[usize],
+    body: &BodyFrame,
+    cap: f64,
+) -> Option<Vec<DVec3>> {
+    if frames.len() < 2 {
+        return None;
+    }
+    let (mut path, mut steps) = (0.0, 0usize);
+    for pair in frames.windows(2).filter(|w| w[1] == w[0] + 1) {
+        let a = body.plane(positions.at(pair[0], joint));
+        let b = body.plane(positions.at(pair[1], joint));
+        path += (b[0] - a[0]).hypot(b[1] - a[1]);
+        steps += 1;
+    }
+    let pace = path / steps.max(1) as f64;
+    if pace <= cap || pace <= 0.0 {
+        return None;
+    }
+    let shrink = 1.0 - cap / pace;
+    let up = body.up.unit();
+    let mean = frames.iter().map(|&f| positions.at(f, joint)).sum::<DVec3>() / frames.len() as f64;
+    Some(
+        frames
+            .iter()
+            .map(|&f| {
+                let p = positions.at(f, joint);
+                let d = mean - p;
+                p + (d - up * d.dot(up)) * shrink
+            })
+            .collect(),
+    )
 }
 
 /// What [`pin`] did.

@@ -413,6 +413,22 @@ fn kept_frames_keep_their_feet_unless_they_slide_too_fast() {
     let (before, after) = (report.foot_sliding_before.unwrap(), report.foot_sliding_after.unwrap());
     assert!(report.contact_runs_pinned > 0);
     assert!(after < before / 50.0, "{before} -> {after}");
+    // The same when the contact runs are only partly kept (every 7th frame synthesized): the
+    // kept frames of a run are slowed too, not only the frames pinned between them.
+    let partly: Vec<bool> = (0..setup.motion.num_frames()).map(|f| f % 7 != 3).collect();
+    let mut sliding = with_sliding(&setup);
+    let report = clean_up_keeping(
+        &mut sliding,
+        &setup.contacts,
+        &setup.body,
+        &setup.feet,
+        &setup.stats,
+        &config,
+        &partly,
+    )
+    .unwrap();
+    let (before, after) = (report.foot_sliding_before.unwrap(), report.foot_sliding_after.unwrap());
+    assert!(after < before / 20.0, "partly kept: {before} -> {after}");
     // The wrong number of kept flags is an error, not a panic.
     let mut result = setup.motion.clone();
     let error = clean_up_keeping(

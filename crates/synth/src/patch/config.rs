@@ -21,6 +21,15 @@ pub enum PatchInit {
         /// Chunk length in frames of the finest level (30 = 1 s at 30 fps); at least 2.
         chunk_frames: usize,
     },
+    /// The coarsest level follows the source times of an exact-length plan of the whole clip
+    /// (the planner of `crate::plan` with nothing protected: cuts or loops at good transition
+    /// points, chosen so that the played material keeps the source's mean joint speed; see
+    /// `plan::balance`), downsampled to the coarsest level; the patches rearrange from there.
+    /// Order and speed are kept, and the choice of material is not biased toward the calm
+    /// (expansions) or the lively (summaries) as the plain resample's slowed or hurried tempo
+    /// biases it. The times come from the caller ([`crate::patch::synthesize_from`]); without
+    /// them this is [`PatchInit::OrderKeeping`].
+    Planned,
     /// The order-keeping initialization plus seeded Gaussian noise of standard deviation
     /// `noise_scale` times each channel's standard deviation (over the frames of the coarsest
     /// source level): different seeds give different variations.
@@ -58,7 +67,8 @@ impl Default for SearchMode {
     }
 }
 
-/// Settings of patch-based synthesis. The defaults are GenMM's published parameters.
+/// Settings of patch-based synthesis. The defaults are GenMM's published parameters, but for the
+/// initialization ([`PatchInit::Planned`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PatchConfig {
@@ -102,7 +112,7 @@ impl Default for PatchConfig {
             iterations_per_level: 3,
             pyramid_ratio: 0.75,
             coarsest_patches: 5.0,
-            init: PatchInit::OrderKeeping,
+            init: PatchInit::Planned,
             search: SearchMode::default(),
             keep_ends: true,
             coherence: 3.0,

@@ -248,6 +248,20 @@ pub fn synthesize(
     rng_seed: Option<u64>,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<PatchResult, PatchError> {
+    synthesize_from(source, target_frames, config, rng_seed, None, progress)
+}
+
+/// [`synthesize`] with the source times that [`PatchInit::Planned`] starts from:
+/// `planned_times[i]` is the source frame (fractional) shown at target frame `i`, one per
+/// target frame; ignored by the other initializations, and `None` makes `Planned` order-keeping.
+pub fn synthesize_from(
+    source: MatrixRef<'_>,
+    target_frames: usize,
+    config: &PatchConfig,
+    rng_seed: Option<u64>,
+    planned_times: Option<&[f64]>,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<PatchResult, PatchError> {
     let started = Instant::now();
     check_inputs(source, target_frames, config)?;
     let cols = source.cols();
@@ -264,7 +278,29 @@ pub fn synthesize(
     );
     let pyramid = source_pyramid(source, &sizes);
     let first = sizes[0];
+    let planned = planned_times.filter(|t| {
+        config.init == PatchInit::Planned
+            && t.len() == target_frames
+            && t.iter().all(|x| x.is_finite())
+    });
     let (frames, times) = match config.init {
+        PatchInit::Planned if planned.is_some() => {
+            let planned = planned.unwrap_or_default();
+            let scale = first.source as f64 / source.rows().max(1) as f64;
+            let last = first.source.saturating_sub(1) as f64;
+            let times: Vec<f64> = (0..first.target)
+                .map(|i| {
+                    let at = scaled_time(i, target_frames, first.target).round() as usize;
+                    (planned[at.min(target_frames - 1)] * scale).clamp(0.0, last)
+                })
+                .collect();
+            let coarse = view(&pyramid[0], cols);
+            let mut frames = vec![0.0f32; first.target * cols];
+            for (row, &time) in frames.chunks_exact_mut(cols).zip(&times) {
+                coarse.interpolate_into(time, row);
+            }
+            (frames, times)
+        }
         PatchInit::SpeedKeeping { chunk_frames } => {
             let scale = first.source as f64 / source.rows().max(1) as f64;
             let chunk = ((chunk_frames as f64 * scale).round() as usize).max(2);

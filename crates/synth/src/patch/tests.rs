@@ -274,3 +274,31 @@ fn coherence_keeps_large_expansions_moving() {
     let moving = still_share(run(&data, 20, 600, &coherent, 0).source_times.times());
     assert!(moving < 0.5 * frozen, "x2: coherent {moving:.3} vs plain {frozen:.3}");
 }
+
+#[test]
+fn planned_init_follows_the_given_source_times() {
+    // Four distinct segments; the plan plays the clip at its own speed and then again (a 2x
+    // expansion): the first pass must follow it.
+    let (count, length, cols) = (4usize, 60usize, 6usize);
+    let frames = count * length;
+    let data = segments(count, length, cols);
+    let source = MatrixRef::new(&data, cols).unwrap();
+    let planned: Vec<f64> = (0..2 * frames).map(|i| (i % frames) as f64).collect();
+    let config = PatchConfig::default();
+    assert_eq!(config.init, PatchInit::Planned);
+    let result =
+        synthesize_from(source, 2 * frames, &config, None, Some(&planned), &mut |_| {}).unwrap();
+    assert_eq!(result.data.len(), 2 * frames * cols);
+    let plain = synthesize(source, 2 * frames, &config, None, &mut |_| {}).unwrap();
+    let times = result.source_times.times();
+    for i in (length / 2..frames - length / 2).step_by(length / 2) {
+        assert!((times[i] - i as f64).abs() <= 5.0, "frame {i} shows {}", times[i]);
+    }
+    // Without the times, Planned is the order-keeping resample; so with times of the wrong
+    // length.
+    let order = PatchConfig { init: PatchInit::OrderKeeping, ..PatchConfig::default() };
+    assert_eq!(plain.data, synthesize(source, 2 * frames, &order, None, &mut |_| {}).unwrap().data);
+    let short =
+        synthesize_from(source, 2 * frames, &config, None, Some(&planned[1..]), &mut |_| {});
+    assert_eq!(short.unwrap().data, plain.data);
+}

@@ -12,7 +12,7 @@
 //! grows, so a bracket and a bisection find the smallest `|lambda|` that lands within the
 //! tolerance.
 //!
-//! Cost: at most `2 + GROWTH_STEPS + BISECTIONS` plans per call (12), each as costly as one.
+//! Cost: at most `2 + GROWTH_STEPS + BISECTIONS` plans per call (15), each as costly as one.
 
 /// Largest number of times `lambda` is multiplied by [`GROWTH`] while looking for a bracket.
 const GROWTH_STEPS: usize = 4;
@@ -21,7 +21,7 @@ const GROWTH: f64 = 4.0;
 /// First `|lambda|` tried on the side that corrects the speed.
 const FIRST: f64 = 0.25;
 /// Bisection steps inside the bracket.
-const BISECTIONS: usize = 5;
+const BISECTIONS: usize = 8;
 
 /// A plan tried at one `lambda`, with the mean energy of the frames it plays.
 struct Tried<T> {
@@ -86,6 +86,14 @@ pub(crate) fn balanced<T, E>(
             .unwrap_or(0)
     });
     Ok(Some(tried.swap_remove(pick).plan))
+}
+
+/// Mean energy of the frames of `runs` (each frame counted once per time it plays).
+pub(crate) fn played_energy(energy: &[f64], runs: &[std::ops::Range<usize>]) -> f64 {
+    let (sum, count) = runs.iter().fold((0.0, 0usize), |(sum, count), r| {
+        (sum + energy[r.clone()].iter().sum::<f64>(), count + r.len())
+    });
+    if count == 0 { 0.0 } else { sum / count as f64 }
 }
 
 #[cfg(test)]

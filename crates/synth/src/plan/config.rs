@@ -82,9 +82,10 @@ pub struct PlanConfig {
     pub max_cost_frames: usize,
     /// Largest summary DP table (source frames x output frames) allowed.
     pub max_dp_cells: usize,
-    /// Expansions' speed balance (see `balance`): the replays are chosen so that the mean joint
-    /// speed of the frames played stays within this share of the source's (0.03: within 3 %)
-    /// where the loops allow; 0 turns the balance off.
+    /// Speed balance (see `balance`): a summary's common material and an expansion's replays
+    /// are chosen so that the mean joint speed of the frames played stays within this share of
+    /// the source's (0.03: within 3 %) where the material allows; 0 turns the balance off.
+    /// Summaries planned span by span (clips too long for one table) are not balanced.
     pub speed_tolerance: f64,
     /// Cost weights.
     pub weights: PlanWeights,

@@ -148,6 +148,9 @@ pub struct Plan {
     pub common_speed: f64,
     /// Expansions: the replay cap that was used (the config's, or higher for large factors).
     pub replay_cap: usize,
+    /// Mean joint speed of the source frames the plan plays (each as often as it plays) over
+    /// the whole source's: 1 when the speed balance (`PlanConfig::speed_tolerance`) succeeded.
+    pub played_speed: f64,
     /// The cut threshold, body heights squared.
     pub cost_threshold: f64,
     /// Settings for [`render`].
@@ -383,6 +386,7 @@ pub fn plan(
         (PlanKind::Expansion, route, cap)
     };
     let protected = protection.protected_mask();
+    let played_speed = 1.0 + balance::played_energy(&context.energy, &route);
     let built = slack::build(&context, &route, &protected, target_frames, config)?;
     Ok(Plan {
         kind,
@@ -394,6 +398,7 @@ pub fn plan(
         segments: protection.segments,
         common_speed: built.common_speed,
         replay_cap,
+        played_speed,
         cost_threshold: f64::from(context.costs.threshold()),
         render: RenderSettings {
             drift_sigma_frames: config.drift_correction_secs * context.fps,
