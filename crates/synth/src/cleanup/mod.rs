@@ -242,6 +242,14 @@ pub fn clean_up_keeping(
     } else {
         0
     };
+    // A pin can leave a step larger than the source's (a knee reaching for a far pin): spread
+    // it along the pinned poses first, and fade the pins back only where that is not enough.
+    let frames_evened = frames_evened
+        + if config.even_pops && config.pin_feet {
+            even::even_out_jumps(result, body, source.largest_jump, keep)
+        } else {
+            0
+        };
     let frames_unpopped = if config.guard_pops {
         guard::guard_pops(result, &translated, body, source.largest_jump, ease_frames.max(2))
     } else {
