@@ -379,7 +379,9 @@ fn polish_weights(
 /// Blends each seam of the planned features (Kovar et al. 2002, section 4 of algorithms.md):
 /// over the cut's `blend_frames` output frames, from the continuation of the piece before the cut
 /// (source frames `from + 1, from + 2, ...`) to the piece after it, with weight
-/// `2t^3 - 3t^2 + 1` on the continuation. `planned`: (output frames, channels), row-major.
+/// `2t^3 - 3t^2 + 1` on the continuation; or, for a cut into a protected piece, over its
+/// `blend_before_frames` before it (see [`plan::Cut`]). `planned`: (output frames, channels),
+/// row-major.
 fn crossfade_seams(planned: &mut [f32], source: MatrixRef<'_>, plan: &Plan) {
     let cols = source.cols();
     if cols == 0 {
@@ -388,6 +390,22 @@ fn crossfade_seams(planned: &mut [f32], source: MatrixRef<'_>, plan: &Plan) {
     let frames = planned.len() / cols;
     let mut continuation = vec![0.0f32; cols];
     for cut in &plan.cuts {
+        // Before the cut: from the piece before it to the lead-in of the (protected) piece
+        // after it, source frames `to - length, ..., to - 1`, weight `3t^2 - 2t^3` on the lead-in.
+        let before = cut.blend_before_frames;
+        for k in 0..before {
+            let frame = cut.output_frame - before + k;
+            let t = (k + 1) as f32 / (before + 1) as f32;
+            let weight = t * t * (3.0 - 2.0 * t);
+            source.interpolate_into((cut.to + k) as f64 - before as f64, &mut continuation);
+            let row = &mut planned[frame * cols..(frame + 1) * cols];
+            for (value, &c) in row.iter_mut().zip(&continuation) {
+                *value += (c - *value) * weight;
+            }
+        }
+        if cut.blend_frames == 0 {
+            continue;
+        }
         let length = cut.blend_frames.max(1);
         for k in 0..length {
             let frame = cut.output_frame + k;

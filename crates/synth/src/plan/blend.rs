@@ -2,7 +2,8 @@
 //! aligned to the previous one at a cut (rotation about up and floor translation, anchored on
 //! the planted foot, as in Kovar, Gleicher, Pighin, Motion Graphs, SIGGRAPH 2002) and blended
 //! from the previous piece's continuation with weight `2t^3 - 3t^2 + 1` (slerp of rotations,
-//! lerp of the aligned root). For in-place clips the root path is then pulled back towards the
+//! lerp of the aligned root); a cut into a protected piece blends before the cut instead, into
+//! the lead-in of that piece, so that its frames play as in the source. For in-place clips the root path is then pulled back towards the
 //! source's: the low-pass (Gaussian) part of the offset between the rendered and the source
 //! path is removed, which keeps the character near the stage centre while the seams stay smooth.
 
@@ -84,6 +85,7 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
     let (mut other_rotations, mut other_translations) =
         (vec![DQuat::IDENTITY; joints], vec![DVec3::ZERO; slots]);
     let mut align = Align::IDENTITY;
+    let mut aligns = Vec::with_capacity(plan.pieces.len());
     let times = plan.time_map();
     for (index, piece) in plan.pieces.iter().enumerate() {
         let cut = plan.cuts.iter().find(|c| c.output_frame == piece.output_start);
@@ -92,6 +94,7 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
         if let Some(cut) = cut {
             align = align_at_cut(motion, body, &feet, previous, cut.from, cut.to);
         }
+        aligns.push((piece.output_start, align));
         for j in 0..piece.frames {
             let out = piece.output_start + j;
             let time = times.times()[out];
@@ -108,6 +111,30 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
             for (q, o) in rot.iter_mut().zip(&other_rotations) {
                 *q = q.slerp(*o, w);
             }
+            for (t, o) in trans.iter_mut().zip(&other_translations) {
+                *t = t.lerp(*o, w);
+            }
+        }
+    }
+    // Cuts into protected pieces blend before the cut, from the piece before it to the lead-in
+    // of the later piece (aligned as that piece is), weight `3t^2 - 2t^3` on the lead-in.
+    for cut in plan.cuts.iter().filter(|c| c.blend_before_frames > 0) {
+        let Some(&(_, next)) = aligns.iter().find(|(start, _)| *start == cut.output_frame) else {
+            continue;
+        };
+        let before = cut.blend_before_frames;
+        for k in 0..before {
+            let out = cut.output_frame - before + k;
+            let lead_in = (cut.to + k) as f64 - before as f64;
+            sample(motion, lead_in.max(0.0), &mut other_rotations, &mut other_translations);
+            next.pose(body, &mut other_rotations, &mut other_translations);
+            let x = (k + 1) as f64 / (before + 1) as f64;
+            let w = x * x * (3.0 - 2.0 * x);
+            let rot = &mut rotations[out * joints..(out + 1) * joints];
+            for (q, o) in rot.iter_mut().zip(&other_rotations) {
+                *q = q.slerp(*o, w);
+            }
+            let trans = &mut translations[out * slots..(out + 1) * slots];
             for (t, o) in trans.iter_mut().zip(&other_translations) {
                 *t = t.lerp(*o, w);
             }

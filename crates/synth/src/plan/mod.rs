@@ -116,6 +116,10 @@ pub struct Cut {
     pub normalized_cost: f64,
     /// Output frames blended after the cut.
     pub blend_frames: usize,
+    /// Output frames blended before the cut, towards the lead-in of the later piece (source
+    /// frames `to - blend_before_frames ..to`): used instead of `blend_frames` when the later
+    /// piece is protected, so that its first frames play exactly as in the source.
+    pub blend_before_frames: usize,
 }
 
 /// Settings that [`render`] takes from the plan, in frames.
@@ -171,9 +175,12 @@ impl Plan {
         TimeMap::new(times)
     }
 
-    /// Output frames blended across each cut (start of the later piece, blend length).
+    /// Output frames blended across each cut (before and after it).
     pub fn seams(&self) -> Vec<Range<usize>> {
-        self.cuts.iter().map(|c| c.output_frame..c.output_frame + c.blend_frames).collect()
+        self.cuts
+            .iter()
+            .map(|c| c.output_frame - c.blend_before_frames..c.output_frame + c.blend_frames)
+            .collect()
     }
 }
 

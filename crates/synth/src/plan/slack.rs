@@ -1,7 +1,8 @@
 //! From a route (source runs in output order) to pieces of exactly N output frames: runs split
 //! where protection changes, protected pieces at speed 1, common pieces sharing one speed within
 //! the slack (at most +-5 % by default, below what viewers notice), and a blend length per cut
-//! chosen from the mismatch of its windows.
+//! chosen from the mismatch of its windows (after the cut, or before it when the later piece is
+//! protected).
 //!
 //! The common pieces are sampled as one timeline: with `c` common source frames and `m` common
 //! output frames, output sample k sits at `k * c / m` along the concatenated common pieces
@@ -70,7 +71,7 @@ pub(crate) fn build(
     }
     let (c, m) = (common_in as u128, common_out as u128);
     let first_sample = |offset: u128| (offset * m).div_ceil(c.max(1));
-    let mut pieces = Vec::with_capacity(parts.len());
+    let mut pieces: Vec<Piece> = Vec::with_capacity(parts.len());
     let mut cuts = Vec::new();
     let mut pending_cut = None;
     let (mut output, mut offset) = (0usize, 0u128);
@@ -91,7 +92,17 @@ pub(crate) fn build(
         let mut blend = 0;
         if let Some((from, to)) = pending_cut.take() {
             let cost = f64::from(context.cut_cost(from + 1, to));
-            blend = blend_frames(context, config, cost).min(frames);
+            let wanted = blend_frames(context, config, cost);
+            // A cut into a protected piece blends on the way in, over the end of the common
+            // piece before it, so that the protected frames play exactly as in the source (a
+            // 1 s blend after the cut had changed the first distinctive windows of 01_01).
+            let before = match pieces.last() {
+                Some(previous) if part.protected && !previous.protected => {
+                    wanted.min(previous.frames).min(to)
+                }
+                _ => 0,
+            };
+            blend = if before > 0 { 0 } else { wanted.min(frames) };
             cuts.push(Cut {
                 output_frame: output,
                 from,
@@ -99,6 +110,7 @@ pub(crate) fn build(
                 cost,
                 normalized_cost: context.costs.normalized(cost as f32),
                 blend_frames: blend,
+                blend_before_frames: before,
             });
         }
         pieces.push(Piece {

@@ -414,3 +414,58 @@ fn expansion_speed_balance_brings_the_played_speed_toward_the_source() {
         assert!(tight.abs() < 0.5 * off.abs(), "{factor}x: balanced {tight}, unbalanced {off}");
     }
 }
+
+#[test]
+fn cuts_into_protected_pieces_blend_before_them_and_leave_them_exact() {
+    let f = fixture();
+    let config = PlanConfig::default();
+    let context = Context::new(&input(f, &[], &[]), &config).unwrap();
+    // A route that jumps from common material straight onto a protected run (frames 600..760
+    // of the demo are protected here), and from it onto common material again.
+    let mut protected = vec![false; f.motion.num_frames()];
+    protected[600..760].fill(true);
+    let route = vec![0..200, 600..760, 900..1000];
+    let target = 460;
+    let built = slack::build(&context, &route, &protected, target, &config).unwrap();
+    let into = built.cuts.iter().find(|c| c.to == 600).unwrap().clone();
+    assert_eq!(into.blend_frames, 0, "{into:?}");
+    assert!(into.blend_before_frames > 0, "{into:?}");
+    let out_of = built.cuts.iter().find(|c| c.to == 900).unwrap();
+    assert!(out_of.blend_frames > 0 && out_of.blend_before_frames == 0, "{out_of:?}");
+    let plan = Plan {
+        kind: PlanKind::Summary,
+        source_frames: f.motion.num_frames(),
+        target_frames: target,
+        pieces: built.pieces,
+        cuts: built.cuts,
+        message: None,
+        segments: vec![],
+        common_speed: built.common_speed,
+        replay_cap: 0,
+        played_speed: 1.0,
+        cost_threshold: f64::from(context.costs.threshold()),
+        render: RenderSettings { drift_sigma_frames: 0.0, in_place_range: 1.0 },
+    };
+    let seam = into.output_frame - into.blend_before_frames..into.output_frame;
+    assert!(plan.seams().contains(&seam));
+    let out = render(&plan, &f.motion, &f.body).unwrap();
+    // Every joint below the root turns exactly as in the source over the protected piece, from
+    // its first frame; the frames before it are blended towards its lead-in.
+    let piece = plan.pieces.iter().find(|p| p.protected).unwrap();
+    assert_eq!(piece.output_start, into.output_frame);
+    for j in 0..piece.frames {
+        let (o, s) = (piece.output_start + j, piece.source.start + j);
+        for joint in 1..f.motion.num_joints() {
+            let (a, b) = (out.rotation(o, joint), f.motion.rotation(s, joint));
+            assert!(a.dot(b).abs() > 1.0 - 1e-9, "frame {o}, joint {joint}");
+        }
+    }
+    let last_before = into.output_frame - 1;
+    let lead_in = f.motion.rotation(599, 1);
+    let unblended = f.motion.rotation(into.from, 1);
+    let got = out.rotation(last_before, 1);
+    assert!(
+        got.dot(lead_in).abs() > got.dot(unblended).abs() - 1e-12,
+        "not blended toward the lead-in"
+    );
+}
