@@ -16,7 +16,6 @@
 
 use std::ops::Range;
 
-use super::balance;
 use super::config::PlanConfig;
 use super::segments::Protection;
 use super::{Context, PlanError};
@@ -92,14 +91,7 @@ fn try_summary(
     config: &PlanConfig,
 ) -> Result<Option<Route>, PlanError> {
     let (protected, forbidden) = (protection.protected_mask(), protection.forbidden_mask());
-    balance::balanced(config.weights.calm, config.speed_tolerance, |calm| {
-        Ok(summarize(context, &protected, &forbidden, target, Pins::default(), calm, config)?.map(
-            |route| {
-                let energy = balance::played_energy(&context.energy, &route);
-                (route, energy)
-            },
-        ))
-    })
+    summarize(context, &protected, &forbidden, target, Pins::default(), config)
 }
 
 /// Summaries of long clips in bounded memory and linear time: the clip is cut into spans of
@@ -251,7 +243,7 @@ fn summarize_span(
         if protected.iter().filter(|p| **p).count() > share {
             return Ok(None);
         }
-        summarize(sub, protected, forbidden, share, pins, config.weights.calm, config)
+        summarize(sub, protected, forbidden, share, pins, config)
     };
     // A dropped segment's frames leave the span's share (the caller passes them on).
     let mut share = share;
@@ -490,25 +482,19 @@ fn forbidden_runs(sums: &[f64]) -> Vec<Range<usize>> {
 }
 
 /// The cheapest summary of `target` frames, or `None` if none exists; `pins` force it to start
-/// at frame 0 or end at the last frame. `calm` prices each played common frame's energy (joint
-/// speed over the clip's mean, minus 1; the speed balance moves it either way), and the price
-/// of speed slack grows with it, so that the summary does not play more or fewer source frames
-/// to collect or avoid energy.
+/// at frame 0 or end at the last frame.
 fn summarize(
     context: &Context,
     protected: &[bool],
     forbidden: &[bool],
     target: usize,
     pins: Pins,
-    calm: f64,
     config: &PlanConfig,
 ) -> Result<Option<Route>, PlanError> {
     let s = context.num_frames;
     let run = context.frames.min_run;
     let flag = |m: &[bool]| prefix(m.iter().map(|&x| f64::from(u8::from(x))));
-    let mean_energy =
-        context.energy.iter().map(|e| e.abs()).sum::<f64>() / context.energy.len().max(1) as f64;
-    let slack_weight = config.weights.slack + (calm - config.weights.calm).abs() * mean_energy;
+    let calm = config.weights.calm;
     let problem = Problem {
         context,
         config,
@@ -566,7 +552,7 @@ fn summarize(
         }
     }
     let ends = if pins.end { s - 1..s } else { 0..s };
-    let best = best_end(&problem, &cost, width, low..high + 1, target, ends, slack_weight);
+    let best = best_end(&problem, &cost, width, low..high + 1, target, ends);
     Ok(best.map(|(t, n)| backtrack(&back, width, run, t, n)))
 }
 
@@ -578,9 +564,9 @@ fn best_end(
     counts: Range<usize>,
     target: usize,
     ends: Range<usize>,
-    w_slack: f64,
 ) -> Option<(usize, usize)> {
     let s = problem.context.num_frames;
+    let w_slack = problem.config.weights.slack;
     let mut best: Option<(f64, usize, usize)> = None;
     for t in ends {
         if Problem::any(&problem.protected, t + 1..s) {
