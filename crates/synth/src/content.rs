@@ -263,6 +263,10 @@ fn protected_ranges(
     out
 }
 
+/// Summary tables above this many cells (source frames x target frames) get three relaxation
+/// attempts instead of nine.
+const LARGE_PLAN_CELLS: usize = 4_000_000;
+
 /// How a plan ranks among the relaxation attempts: distinctive windows played whole, then kept
 /// frames of the top tier, then of the second.
 type PlanRank = (usize, (usize, usize));
@@ -510,7 +514,14 @@ pub(crate) fn retime_content(
     let unique_total = (total_in(top, f32::INFINITY), total_in(UNIQUE_PRIORITY, top));
     let mut best: Option<(Plan, Vec<ScoredRange>, PlanRank)> = None;
     let mut failures = Vec::new();
-    for (ranges, plan_config) in attempts {
+    // Each attempt is at least one summary table of (source frames x target) cells, and a
+    // summary that drops and restores segments builds several: above LARGE_PLAN_CELLS only the
+    // whole-run attempts at the default cut points and the last resort are tried (a 20,000-frame
+    // clip at 120 fps, 5,000 x 2,500 cells, took 30 s with all nine).
+    let large = frames.saturating_mul(target) > LARGE_PLAN_CELLS && target < frames;
+    let attempts =
+        attempts.iter().enumerate().filter(|(index, _)| !large || [0, 2, 8].contains(index));
+    for (_, &(ranges, plan_config)) in attempts {
         match plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config) {
             Ok(plan) => {
                 let kept = unique_kept(&plan);
