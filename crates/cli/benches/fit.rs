@@ -136,10 +136,21 @@ fn main() {
             if std::fs::write(&path, mosum_bvh::write(&long)).is_ok() {
                 cases.push(Case {
                     label: format!("4 Daz clips concatenated (20000 fr, {fps} fps) x2 patch"),
-                    input: path,
+                    input: path.clone(),
                     args: vec!["--scale".into(), "2".into(), "--method".into(), "patch".into()],
                     runs: 1,
                     limit_secs: 10.0,
+                    limit_mib: 2048.0,
+                    data_mib: data_mib(&long),
+                });
+                // The content-aware default on a long clip: its summary tables are the largest
+                // that one table may hold at 120 fps (5,000 x 2,500 cells).
+                cases.push(Case {
+                    label: format!("4 Daz clips concatenated (20000 fr, {fps} fps) x0.5 content"),
+                    input: path,
+                    args: vec!["--scale".into(), "0.5".into()],
+                    runs: 1,
+                    limit_secs: 20.0,
                     limit_mib: 2048.0,
                     data_mib: data_mib(&long),
                 });
