@@ -293,3 +293,38 @@ fn route(forbidden: &[bool], loops: &[Loop], counts: &[usize]) -> Route {
     }
     runs
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::tests::fixture;
+    use crate::plan::{PlanConfig, PlanInput};
+
+    #[test]
+    fn cheapest_loop_is_the_least_cost_pair_of_at_least_a_second() {
+        let f = fixture();
+        let input = PlanInput {
+            motion: &f.motion,
+            uniqueness: &f.uniqueness,
+            protected: &f.protected,
+            keep: &[],
+            drop: &[],
+            body: &f.body,
+        };
+        let context = Context::new(&input, &PlanConfig::default()).unwrap();
+        let shortest = (2 * context.frames.min_run).max(context.fps.round() as usize);
+        let stretch = 100..100 + 3 * shortest;
+        let found = cheapest_loop(&context, &stretch).unwrap();
+        assert!(found.start >= stretch.start && found.end <= stretch.end, "{found:?}");
+        assert!(found.len() >= shortest, "{found:?}");
+        let cost = context.cut_cost(found.start, found.end);
+        for i in stretch.start..=stretch.end - shortest {
+            for j in i + shortest..=stretch.end {
+                assert!(cost <= context.cut_cost(i, j), "{i}..{j} is cheaper than {found:?}");
+            }
+        }
+        assert!(cheapest_loop(&context, &(100..100 + shortest - 1)).is_none());
+        let blocked: Vec<usize> = [0, 0, 1, 1, 1, 2, 2, 2, 2].to_vec();
+        assert_eq!(free_stretches(&blocked), vec![0..1, 2..4, 5..8]);
+    }
+}
