@@ -17,6 +17,7 @@
 use mosum_motion::resample::sample;
 use mosum_motion::{DQuat, DVec3, Motion};
 
+use crate::runs::runs_where;
 use crate::timemap::TimeMap;
 
 /// Largest local rotation difference (radians) at which a synthesized frame still counts as
@@ -104,18 +105,9 @@ fn ramp(ok: &[bool]) -> Vec<f64> {
 
 /// Clears the runs of `flags` shorter than `min_len`.
 fn drop_short_runs(flags: &mut [bool], min_len: usize) {
-    let mut start = None;
-    for frame in 0..=flags.len() {
-        let on = frame < flags.len() && flags[frame];
-        match (on, start) {
-            (true, None) => start = Some(frame),
-            (false, Some(s)) => {
-                if frame - s < min_len {
-                    flags[s..frame].fill(false);
-                }
-                start = None;
-            }
-            _ => {}
+    for run in runs_where(flags.len(), |f| flags[f]) {
+        if run.len() < min_len {
+            flags[run].fill(false);
         }
     }
 }

@@ -19,6 +19,7 @@ pub mod patch;
 pub mod pipeline;
 pub mod plan;
 pub mod resample;
+mod runs;
 pub mod seam;
 pub mod target;
 pub mod timemap;

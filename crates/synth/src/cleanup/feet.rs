@@ -41,6 +41,7 @@ use mosum_motion::kinematics::pose;
 use mosum_motion::{DQuat, DVec3, EndOrientation, Motion, Pose, Skeleton, TwoBoneChain};
 
 use super::measure::JointPositions;
+use crate::runs::runs_where;
 
 /// One leg to pin: an ankle with its chain, and maybe a toe.
 #[derive(Clone, Debug)]
@@ -126,20 +127,10 @@ fn ease(x: f64) -> f64 {
 
 /// Contact runs `[start, end)` of foot `foot`.
 fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let mut start = None;
-    for frame in 0..=contacts.num_frames() {
-        let on = frame < contacts.num_frames() && contacts.get(frame, foot);
-        match (on, start) {
-            (true, None) => start = Some(frame),
-            (false, Some(s)) => {
-                out.push((s, frame));
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    out
+    runs_where(contacts.num_frames(), |f| contacts.get(f, foot))
+        .into_iter()
+        .map(|r| (r.start, r.end))
+        .collect()
 }
 
 /// Eased pins of foot joint `joint`, and how many runs they change. A run wholly inside frames

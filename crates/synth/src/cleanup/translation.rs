@@ -24,6 +24,7 @@ use super::measure::{
     TRAVEL_SMOOTH_SECS, distance, half_window, moving_average, path_length, root_path,
 };
 use super::stats::{SourceStats, TREND_SECS};
+use crate::runs::runs_where;
 
 /// Share of the source's furthest root distance used as the soft margin of the in-place clamp.
 const SOFT_MARGIN: f64 = 0.1;
@@ -193,24 +194,14 @@ pub(crate) fn locomotion(
 /// one block (the frames between them are moved with it), so that two neighbouring copies never
 /// get different corrections across a gap too short to take up the difference smoothly.
 fn blocks(keep: &[bool], min_gap: usize) -> Vec<(usize, usize)> {
-    let n = keep.len();
-    let mut runs: Vec<(usize, usize)> = Vec::new();
-    let mut start = None;
-    for frame in 0..=n {
-        let on = keep.get(frame).copied().unwrap_or(false);
-        match (on, start) {
-            (true, None) => start = Some(frame),
-            (false, Some(s)) => {
-                match runs.last_mut() {
-                    Some(last) if s - last.1 < min_gap => last.1 = frame,
-                    _ => runs.push((s, frame)),
-                }
-                start = None;
-            }
-            _ => {}
+    let mut blocks: Vec<(usize, usize)> = Vec::new();
+    for run in runs_where(keep.len(), |f| keep[f]) {
+        match blocks.last_mut() {
+            Some(last) if run.start - last.1 < min_gap => last.1 = run.end,
+            _ => blocks.push((run.start, run.end)),
         }
     }
-    runs
+    blocks
 }
 
 /// Frames below which a gap between two kept runs is moved with them ([`blocks`]).

@@ -19,6 +19,7 @@ use super::config::PlanConfig;
 use super::segments::Protection;
 use super::summarize::Route;
 use super::{Context, PlanError};
+use crate::runs::runs_where;
 
 /// Replays per loop and the replay cap they needed.
 type Counts = (Vec<usize>, usize);
@@ -168,16 +169,7 @@ fn choose_loops(
 /// Maximal stretches of frames that are neither protected nor forbidden, from the prefix count
 /// `blocked` of those that are.
 fn free_stretches(blocked: &[usize]) -> Vec<Range<usize>> {
-    let mut stretches: Vec<Range<usize>> = Vec::new();
-    for f in 0..blocked.len() - 1 {
-        if blocked[f + 1] == blocked[f] {
-            match stretches.last_mut() {
-                Some(r) if r.end == f => r.end = f + 1,
-                _ => stretches.push(f..f + 1),
-            }
-        }
-    }
-    stretches
+    runs_where(blocked.len().saturating_sub(1), |f| blocked[f + 1] == blocked[f])
 }
 
 /// Largest cost (over the cut threshold) of a stretch's cheapest loop when the clip has loops

@@ -19,6 +19,7 @@ use std::ops::Range;
 use super::config::PlanConfig;
 use super::segments::Protection;
 use super::{Context, PlanError};
+use crate::runs::runs_where;
 
 const PLAY: u32 = u32::MAX;
 const START: u32 = u32::MAX - 1;
@@ -469,16 +470,7 @@ impl Problem<'_> {
 
 /// Maximal runs of forbidden frames, from prefix sums.
 fn forbidden_runs(sums: &[f64]) -> Vec<Range<usize>> {
-    let mut runs: Vec<Range<usize>> = Vec::new();
-    for f in 0..sums.len() - 1 {
-        if sums[f + 1] - sums[f] > 0.5 {
-            match runs.last_mut() {
-                Some(r) if r.end == f => r.end = f + 1,
-                _ => runs.push(f..f + 1),
-            }
-        }
-    }
-    runs
+    runs_where(sums.len().saturating_sub(1), |f| sums[f + 1] - sums[f] > 0.5)
 }
 
 /// The cheapest summary of `target` frames, or `None` if none exists; `pins` force it to start
