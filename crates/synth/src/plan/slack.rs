@@ -1,6 +1,7 @@
 //! From a route (source runs in output order) to pieces of exactly N output frames: runs split
 //! where protection changes, protected pieces at speed 1, common pieces sharing one speed within
-//! the slack (at most +-5 % by default, below what viewers notice), and a blend length per cut
+//! the slack (an expansion's replays only, when they can take it; the first pass then plays at
+//! speed 1) (at most +-5 % by default, below what viewers notice), and a blend length per cut
 //! chosen from the mismatch of its windows (after the cut, or before it when the later piece is
 //! protected).
 //!
@@ -21,16 +22,20 @@ pub(crate) struct Built {
     pub(crate) common_speed: f64,
 }
 
-/// A run split where protection changes; `cut` is (last frame before, this frame) after a jump.
+/// A run split where protection changes and where it passes the furthest frame played so far;
+/// `cut` is (last frame before, this frame) after a jump; `replay` marks frames that already
+/// played once (the loops of an expansion).
 struct Part {
     source: Range<usize>,
     protected: bool,
+    replay: bool,
     cut: Option<(usize, usize)>,
 }
 
 fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
     let mut parts: Vec<Part> = Vec::new();
     let mut previous_end: Option<usize> = None;
+    let mut reach = 0;
     for run in route.iter().filter(|r| !r.is_empty()) {
         let mut cut = match previous_end {
             Some(end) if end != run.start => Some((end - 1, run.start)),
@@ -38,12 +43,14 @@ fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
         };
         let mut start = run.start;
         for f in run.start + 1..=run.end {
-            if f == run.end || protected[f] != protected[start] {
-                parts.push(Part { source: start..f, protected: protected[start], cut: cut.take() });
+            if f == run.end || protected[f] != protected[start] || f == reach {
+                let (source, replay) = (start..f, start < reach);
+                parts.push(Part { source, protected: protected[start], replay, cut: cut.take() });
                 start = f;
             }
         }
         previous_end = Some(run.end);
+        reach = reach.max(run.end);
     }
     parts
 }
@@ -57,16 +64,34 @@ pub(crate) fn build(
     config: &PlanConfig,
 ) -> Result<Built, PlanError> {
     let parts = split(route, protected);
-    let kept: usize = parts.iter().filter(|p| p.protected).map(|p| p.source.len()).sum();
-    let common_in: usize = parts.iter().filter(|p| !p.protected).map(|p| p.source.len()).sum();
+    let total = |f: &dyn Fn(&Part) -> bool| -> usize {
+        parts.iter().filter(|p| f(p)).map(|p| p.source.len()).sum()
+    };
+    let kept = total(&|p| p.protected);
     let infeasible = |reason: &str| PlanError::Infeasible { target, reason: reason.into() };
-    let common_out =
-        target.checked_sub(kept).ok_or_else(|| infeasible("protected frames exceed it"))?;
+    let slack_ok = |input: usize, output: usize| {
+        (input == 0) == (output == 0)
+            && (output == 0
+                || (input as f64 / output as f64 - 1.0).abs() <= config.max_speed_slack + 1e-9)
+    };
+    // The slack goes to the replays of an expansion when they can take it, so that every source
+    // frame plays once at its own speed (a 1.6 % slower first pass had lifted the best match of
+    // some of 01_01's 1 s windows just over the coverage threshold); else to all common pieces.
+    let fixed = total(&|p| !p.protected && !p.replay);
+    let replays_take_it = {
+        let replayed = total(&|p| !p.protected && p.replay);
+        replayed > 0 && target >= kept + fixed && slack_ok(replayed, target - kept - fixed)
+    };
+    let stretched = |p: &Part| !p.protected && (p.replay || !replays_take_it);
+    let common_in = total(&stretched);
+    let common_out = target
+        .checked_sub(kept + if replays_take_it { fixed } else { 0 })
+        .ok_or_else(|| infeasible("protected frames exceed it"))?;
     if (common_out == 0) != (common_in == 0) {
         return Err(infeasible("no common material to stretch"));
     }
     let speed = if common_out == 0 { 1.0 } else { common_in as f64 / common_out as f64 };
-    if (speed - 1.0).abs() > config.max_speed_slack + 1e-9 {
+    if !slack_ok(common_in, common_out) {
         return Err(infeasible("the speed change would exceed the slack"));
     }
     let (c, m) = (common_in as u128, common_out as u128);
@@ -77,7 +102,7 @@ pub(crate) fn build(
     let (mut output, mut offset) = (0usize, 0u128);
     for part in parts {
         pending_cut = part.cut.or(pending_cut);
-        let (frames, start_time, piece_speed) = if part.protected {
+        let (frames, start_time, piece_speed) = if !stretched(&part) {
             (part.source.len(), part.source.start as f64, 1.0)
         } else {
             let len = part.source.len() as u128;

@@ -469,3 +469,31 @@ fn cuts_into_protected_pieces_blend_before_them_and_leave_them_exact() {
         "not blended toward the lead-in"
     );
 }
+
+#[test]
+fn expansions_put_the_speed_slack_on_the_replays() {
+    let f = fixture();
+    let mut replay_mode = 0;
+    for target in [2280, 2500, 2850, 3100] {
+        let p = plan_to(target);
+        let mut reach = 0;
+        let (mut first, mut replays) = (Vec::new(), Vec::new());
+        for piece in p.pieces.iter().filter(|p| !p.protected) {
+            if piece.source.start >= reach {
+                first.push(piece.speed)
+            } else {
+                replays.push(piece.speed)
+            }
+            reach = reach.max(piece.source.end);
+        }
+        if first.iter().all(|&s| s == 1.0) {
+            // Replays take the slack: all at the plan's common speed.
+            assert!(replays.iter().all(|&s| s == p.common_speed), "{target}: {replays:?}");
+            replay_mode += usize::from(p.common_speed != 1.0);
+        } else {
+            // They could not (the slack would exceed its bound): every common piece shares it.
+            assert!(first.iter().chain(&replays).all(|&s| s == p.common_speed), "{target}");
+        }
+    }
+    assert!(replay_mode > 0, "no plan put its slack on the replays");
+}
