@@ -486,6 +486,7 @@ fn expansions_put_the_speed_slack_on_the_replays() {
             }
             reach = reach.max(piece.source.end);
         }
+        assert_eq!(p.source_frames, f.motion.num_frames());
         if first.iter().all(|&s| s == 1.0) {
             // Replays take the slack: all at the plan's common speed.
             assert!(replays.iter().all(|&s| s == p.common_speed), "{target}: {replays:?}");
