@@ -397,7 +397,8 @@ pub(crate) enum ModelArg {
 #[cfg(feature = "neural")]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum InitArg {
-    /// The input resized to the target length at the coarsest scale (keeps the order).
+    /// The input rearranged to the target length at its own speed: it plays forward and jumps
+    /// back (longer) or ahead (shorter) at its most similar windows.
     Source,
     /// Noise at the coarsest scale (a new arrangement of the content).
     Noise,

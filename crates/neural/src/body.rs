@@ -49,15 +49,20 @@ pub(crate) struct BodyTerms {
 
 impl BodyTerms {
     /// The terms for `source`'s skeleton and layout, scaled by `source` itself (a clip at the
-    /// rate the model runs at).
-    pub(crate) fn new(source: &FeatureMatrix, device: &Device) -> Result<BodyTerms, NeuralError> {
+    /// rate the model runs at), on features divided by the channel deviations `std` (the
+    /// models' whitened space, [`crate::SourceInfo`]).
+    pub(crate) fn new(
+        source: &FeatureMatrix,
+        std: &[f32],
+        device: &Device,
+    ) -> Result<BodyTerms, NeuralError> {
         let layout = source.layout();
         let meta = source.meta();
         let skeleton = &meta.skeleton;
         let height = meta.body.body_height;
         let norm = source.normalization();
         let mean: Vec<f32> = norm.mean().iter().map(|&m| m as f32).collect();
-        let scale: Vec<f32> = norm.scale().iter().map(|&s| s as f32).collect();
+        let scale: Vec<f32> = norm.scale().iter().zip(std).map(|(&s, &d)| s as f32 * d).collect();
         // Every joint on a chain from the root to a foot, parents first.
         let mut needed = vec![false; skeleton.num_joints()];
         for foot in &meta.feet.joints {
@@ -97,7 +102,12 @@ impl BodyTerms {
             source_foot_speed: 1.0,
             source_root: [0.0; 3],
         };
-        let x = rows_to_tensor(source.data(), source.num_frames(), source.num_channels(), device);
+        let whitened: Vec<f32> = source
+            .data()
+            .chunks_exact(source.num_channels().max(1))
+            .flat_map(|row| row.iter().zip(std).map(|(&v, &d)| v / d))
+            .collect();
+        let x = rows_to_tensor(&whitened, source.num_frames(), source.num_channels(), device);
         if source.num_frames() >= 2 && !terms.feet.is_empty() {
             let speeds =
                 values(terms.foot_velocities(x.clone()).powf_scalar(2.0).sum_dim(3).sqrt())?;
@@ -269,8 +279,9 @@ mod tests {
         let motion = demo(&DemoConfig { fps: 30.0, ..DemoConfig::default() }).motion;
         let features = encode(&motion, &EncodeConfig::default()).unwrap();
         let device = default_device();
-        let terms = BodyTerms::new(&features, &device).unwrap();
         let (frames, channels) = (features.num_frames(), features.num_channels());
+        let std = vec![1.0; channels];
+        let terms = BodyTerms::new(&features, &std, &device).unwrap();
         let x = rows_to_tensor(features.data(), frames, channels, &device);
         let speeds: Vec<f32> =
             values(terms.foot_velocities(x).powf_scalar(2.0).sum_dim(3).sqrt()).unwrap();

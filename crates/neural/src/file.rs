@@ -15,7 +15,7 @@ use crate::{ModelConfig, NeuralError, NeuralModel, ganimator, ingan, sinddm};
 /// The first bytes of every model file.
 pub const MAGIC: &[u8; 8] = b"MOSUMNN1";
 /// The version of the JSON header.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -5,20 +5,29 @@
 //! - **Pyramid**: `levels` lengths from `coarsest_fraction * frames` (GANimator: 1/5) to
 //!   `frames`; level `i` of the clip is the clip resized to its length.
 //! - **Generators** (`layers` convolutions of kernel `kernel`, GANimator: 4 and 5): the coarsest
-//!   maps noise `z_0 * std` to a clip; level `i > 0` refines the resized result of the level
-//!   below, `x_i = up(x_{i-1}) + G_i(up(x_{i-1}) + a_i std z_i)`, where `a_i` is the noise
+//!   maps noise `z_0` to a clip; level `i > 0` refines the resized result of the level
+//!   below, `x_i = up(x_{i-1}) + G_i(up(x_{i-1}) + a_i z_i)`, where `a_i` is the noise
 //!   amplitude of the level (a tenth of the reconstruction error of the level below, as in
-//!   SinGAN), `std` the per-channel deviation of the clip. `[batch, channels, frames]`.
+//!   SinGAN). Features are whitened ([`SourceInfo::whiten`]), so unit noise has the clip's
+//!   spread. `[batch, channels, frames]`.
 //! - **Losses** per level: Wasserstein with a spectrally normalized patch discriminator
 //!   (GANimator uses WGAN-GP, Gulrajani et al. 2017, whose penalty needs second-order gradients
-//!   that burn's autodiff lacks), reconstruction of the clip from a fixed noise `z*` at the
-//!   coarsest level and no noise above (L1, weight 50 as in GANimator), and foot-contact
-//!   consistency (weight 5, [`crate::body`]).
+//!   that burn's autodiff lacks), reconstruction (L1) and foot-contact consistency (weight 5,
+//!   [`crate::body`]). The reconstruction is of the clip from a fixed noise `z*` at the
+//!   coarsest level, and above it of each level from the resized reconstruction below, whose
+//!   path starts from the clip's own coarsest level (not from `G_0(z*)`): the finer
+//!   generators learn to restore the detail of the clip from its coarse version, which is
+//!   where sampling from the input starts. Its weight is 1000 (GANimator: 50 with WGAN-GP;
+//!   with 400 steps a level and spectral normalization, 50 leaves the finer levels unable to
+//!   reconstruct at all).
 //! - **Training**: level by level with the levels below frozen (SinGAN's schedule; GANimator
 //!   trains levels in pairs), `steps_per_level` steps each.
 //! - **Sampling** at any length: the level lengths scale with the requested length; the
 //!   coarsest level is generated from noise ([`SampleInit::Noise`], GANimator's generation) or
-//!   is the input clip resized ([`SampleInit::Source`], which keeps the order of the content).
+//!   is the input clip at the coarsest level, rearranged to the new length at its own speed
+//!   ([`crate::arrange`]) and refined without noise ([`SampleInit::Source`]: the
+//!   reconstruction path on an edited coarse input, as in SinGAN's editing and harmonization,
+//!   Shaham, Dekel, Michaeli, ICCV 2019, sect. 4).
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
@@ -28,6 +37,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::arrange::{best_map, warp_time};
 use crate::backend::{
     default_device, gaussian, noise, pyramid_lengths, resize_time, scalar, scaled_lengths, values,
 };
@@ -78,8 +88,8 @@ impl Default for GanimatorConfig {
             disc_hidden: 64,
             disc_layers: 4,
             steps_per_level: 400,
-            learning_rate: 3e-4,
-            reconstruction_weight: 50.0,
+            learning_rate: 1e-3,
+            reconstruction_weight: 1000.0,
             contact_weight: 5.0,
             noise_ratio: 0.1,
         }
@@ -179,7 +189,6 @@ fn run_pyramid(
     lengths: &[usize],
     start: Tensor<3>,
     from_clip: bool,
-    std: &Tensor<3>,
     mut rng: Option<&mut ChaCha8Rng>,
 ) -> Tensor<3> {
     let device = start.device();
@@ -190,7 +199,7 @@ fn run_pyramid(
         let input = match rng.as_deref_mut() {
             Some(rng) => {
                 let z = noise(rng, [batch, channels, lengths[level]], &device);
-                up.clone() + std.clone() * z * amplitudes[level]
+                up.clone() + z * amplitudes[level]
             }
             None => up.clone(),
         };
@@ -248,34 +257,32 @@ impl Trained {
     }
 
     /// Samples `frames` frames; `x`: the input clip `[1, channels, frames_in]`.
+    ///
+    /// [`SampleInit::Source`] follows the reconstruction path the finer levels were trained on:
+    /// the input resized to the coarsest level, rearranged to the coarsest length at its own
+    /// speed ([`crate::arrange`]), then refined without noise. [`SampleInit::Noise`] is
+    /// GANimator's random generation.
     pub(crate) fn sample(
         &self,
-        source: &SourceInfo,
         x: Tensor<3>,
         frames: usize,
         init: SampleInit,
         rng: &mut ChaCha8Rng,
-    ) -> Tensor<3> {
+    ) -> Result<Tensor<3>, NeuralError> {
         let device = x.device();
-        let channels = x.dims()[1];
-        let std = source.std_tensor(&device);
-        let lengths =
-            scaled_lengths(&self.state.lengths, frames.max(1), MIN_FRAMES.min(frames.max(1)));
-        let (start, from_clip) = match init {
-            SampleInit::Source => (resize_time(x, lengths[0]), true),
-            SampleInit::Noise => {
-                (std.clone() * noise(rng, [1, channels, lengths[0]], &device), false)
+        let [_, channels, frames_in] = x.dims();
+        let floor = MIN_FRAMES.min(frames.max(1));
+        let lengths = scaled_lengths(&self.state.lengths, frames.max(1), floor);
+        let (start, from_clip, rng) = match init {
+            SampleInit::Source => {
+                let coarse_len = scaled_lengths(&self.state.lengths, frames_in, floor)[0];
+                let coarse = resize_time(x, coarse_len);
+                let map = best_map(&coarse, lengths[0])?;
+                (warp_time(coarse, &map), true, None)
             }
+            SampleInit::Noise => (noise(rng, [1, channels, lengths[0]], &device), false, Some(rng)),
         };
-        run_pyramid(
-            &self.generators,
-            &self.state.amplitudes,
-            &lengths,
-            start,
-            from_clip,
-            &std,
-            Some(rng),
-        )
+        Ok(run_pyramid(&self.generators, &self.state.amplitudes, &lengths, start, from_clip, rng))
     }
 }
 
@@ -312,7 +319,6 @@ pub(crate) fn train(
 ) -> Result<NeuralModel, NeuralError> {
     let Prepared { frames, channels, info, device, mut rng, clip } =
         prepare(source, session.options.seed)?;
-    let std = info.std_tensor(&device);
     let lengths = pyramid_lengths(frames, config.levels, config.coarsest_fraction, MIN_FRAMES);
     let mut state = State {
         lengths: lengths.clone(),
@@ -325,21 +331,25 @@ pub(crate) fn train(
             [1, channels, lengths[0]],
         ),
         &device,
-    ) * std.clone();
+    );
     let mut generators: Vec<Generator> = Vec::with_capacity(lengths.len());
+    // The finished levels without autodiff: forward passes whose graph no backward pass would
+    // consume stay off the autodiff device (burn keeps such graphs alive).
+    let mut frozen: Vec<Generator> = Vec::with_capacity(lengths.len());
+    let plain = device.clone().inner();
     let mut reconstruction: Option<Tensor<3>> = None;
     for (level, &len) in lengths.iter().enumerate() {
         let real = resize_time(clip.clone(), len);
-        let level_features =
-            source.with_data(len, crate::backend::tensor_to_rows(real.clone().detach())?)?;
-        let body = BodyTerms::new(&level_features, &device)?;
+        let level_features = source.with_data(
+            len,
+            crate::backend::tensor_to_rows(info.unwhiten(real.clone().detach()))?,
+        )?;
+        let body = BodyTerms::new(&level_features, &info.channel_std, &device)?;
         // Noise amplitude from the reconstruction error of the level below.
         let up_rec = reconstruction.as_ref().map(|r| resize_time(r.clone(), len).detach());
         if let Some(up) = &up_rec {
             let mse = values((up.clone() - real.clone()).powf_scalar(2.0).mean())?[0];
-            let std_rms =
-                (info.channel_std.iter().map(|s| s * s).sum::<f32>() / channels as f32).sqrt();
-            state.amplitudes[level] = config.noise_ratio * mse.sqrt() / std_rms.max(1e-8);
+            state.amplitudes[level] = config.noise_ratio * mse.sqrt();
         }
         let mut generator = Generator::new(channels, config, &mut rng, &device);
         let mut discriminator = ConvStack::new(
@@ -363,27 +373,25 @@ pub(crate) fn train(
             }
             // A sample of the frozen levels below (resized, `base`), then this level on it.
             let (input, base) = if level == 0 {
-                (std.clone() * noise(&mut rng, [1, channels, len], &device), None)
+                (noise(&mut rng, [1, channels, len], &device), None)
             } else {
-                let start = std.clone() * noise(&mut rng, [1, channels, lengths[0]], &device);
-                let x = run_pyramid(
-                    &generators,
-                    &state.amplitudes,
-                    &lengths,
-                    start,
-                    false,
-                    &std,
-                    Some(&mut rng),
-                );
-                let up = resize_time(x.detach(), len);
+                let start = noise(&mut rng, [1, channels, lengths[0]], &plain);
+                let x =
+                    run_pyramid(&frozen, &state.amplitudes, &lengths, start, false, Some(&mut rng));
+                let up = resize_time(x.autodiff(), len);
                 let z = noise(&mut rng, [1, channels, len], &device);
-                (up.clone() + std.clone() * z * state.amplitudes[level], Some(up))
+                (up.clone() + z * state.amplitudes[level], Some(up))
             };
             let generate = |g: &Generator| match &base {
                 Some(base) => base.clone() + g.net.forward(input.clone()),
                 None => g.net.forward(input.clone()),
             };
-            let fake = generate(&generator).detach();
+            let fake = match &base {
+                Some(base) => {
+                    base.clone() + generator.valid().net.forward(input.clone().inner()).autodiff()
+                }
+                None => generator.valid().net.forward(input.clone().inner()).autodiff(),
+            };
             let loss_d =
                 discriminator.forward(fake).mean() - discriminator.forward(real.clone()).mean();
             let d_value = scalar(loss_d.clone());
@@ -417,12 +425,15 @@ pub(crate) fn train(
                 session.checkpoint(&model);
             }
         }
-        // This level's reconstruction, for the noise amplitude of the next.
+        // The reconstruction path the next level learns to refine (and whose error sets its
+        // noise amplitude): the clip itself at the coarsest level, where sampling from the
+        // input starts, then each level's refinement of it.
         let rec = match &up_rec {
-            None => generator.net.forward(z_star.clone()),
+            None => real.clone(),
             Some(up) => up.clone() + generator.net.forward(up.clone()),
         };
         reconstruction = Some(rec.detach());
+        frozen.push(generator.valid());
         generators.push(generator);
         if session.should_stop() {
             break;

@@ -5,7 +5,13 @@
 //!   resize of its features and of the clip itself to `T` frames inside the network, and a
 //!   decoder that adds a correction to the resized clip. `x`: `[batch, channels, frames]`,
 //!   output `[batch, channels, T]`.
-//! - **Inverse pass**: `G(G(x, T), frames)` must give `x` back (L1 reconstruction loss).
+//! - **Time maps**: besides the resize, `G(x, M)` plays the features and the clip along a time
+//!   map `M` ([`crate::arrange`]: speed 1 with a few jumps), which keeps the speed of the
+//!   content where a resize would change it; a share `map_share` of the training steps uses a
+//!   map with jumps at random places, and sampling uses one with the jumps at the most
+//!   similar windows, so the decoder learns to hide the seams.
+//! - **Inverse pass**: `G(G(x, T), frames)` must give `x` back (L1 reconstruction loss); for a
+//!   map, `G(G(x, M), M^-1)` must give back the source frames `M` shows.
 //! - **Multi-scale patch discriminator**: the same small network design at scales `x`,
 //!   `x / sqrt 2`, `x / 2`, ... in time, one score per frame, averaged.
 //! - **Loss**: Wasserstein (Arjovsky et al. 2017). InGAN uses WGAN-GP (Gulrajani et al. 2017),
@@ -17,7 +23,8 @@
 //!   (InGAN widens from 1 to 0.15..2.25 over 10k iterations).
 //!
 //! Training runs on random windows of `crop_frames` frames (the networks are fully
-//! convolutional); sampling maps the whole clip to the requested length, without noise.
+//! convolutional); sampling maps the whole clip to the requested length along a time map,
+//! without noise.
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
@@ -28,10 +35,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::arrange::{best_map, inverse_map, random_map, warp_time};
 use crate::backend::{default_device, random_windows, resize_time, scalar};
 use crate::body::BodyTerms;
 use crate::layers::{ConvStack, LEAK};
-use crate::model::{Nets, NeuralModel, SourceInfo, load_module, module_bytes};
+use crate::model::{Nets, NeuralModel, SampleInit, SourceInfo, load_module, module_bytes};
 use crate::train::{MIN_FRAMES, Prepared, Session, prepare};
 use crate::{NeuralError, check};
 
@@ -65,6 +73,9 @@ pub struct InganConfig {
     pub max_scale: f64,
     /// Share of the steps over which the factor range widens to its full size.
     pub widen_fraction: f64,
+    /// Share of the steps whose transform is a time map with jumps at random places
+    /// ([`crate::arrange`], what sampling uses) instead of InGAN's resize.
+    pub map_share: f64,
     /// Adam learning rate of both networks.
     pub learning_rate: f64,
     /// Weight of the L1 reconstruction (inverse pass) loss.
@@ -91,6 +102,7 @@ impl Default for InganConfig {
             min_scale: 0.5,
             max_scale: 2.0,
             widen_fraction: 0.5,
+            map_share: 0.75,
             learning_rate: 2e-4,
             reconstruction_weight: 10.0,
             contact_weight: 1.0,
@@ -150,6 +162,9 @@ impl InganConfig {
             "ingan.widen_fraction",
             || "must be in (0, 1]".into(),
         )?;
+        check((0.0..=1.0).contains(&self.map_share), "ingan.map_share", || {
+            "must be in [0, 1]".into()
+        })?;
         check(self.learning_rate > 0.0, "ingan.learning_rate", || "must be positive".into())?;
         Ok(())
     }
@@ -196,12 +211,23 @@ impl Generator {
         }
     }
 
-    /// `x`: `[batch, channels, frames]` -> `[batch, channels, to]`.
+    /// `x`: `[batch, channels, frames]` -> `[batch, channels, to]` (InGAN's geometric
+    /// retarget: the features resized in time).
     pub(crate) fn forward(&self, x: Tensor<3>, to: usize) -> Tensor<3> {
+        self.transform(x, |t| resize_time(t, to))
+    }
+
+    /// `x`: `[batch, channels, frames]` -> `[batch, channels, map.len()]`, the features played
+    /// along the time map `map` ([`crate::arrange`]) instead of resized.
+    pub(crate) fn forward_map(&self, x: Tensor<3>, map: &[usize]) -> Tensor<3> {
+        self.transform(x, |t| warp_time(t, map))
+    }
+
+    fn transform(&self, x: Tensor<3>, retarget: impl Fn(Tensor<3>) -> Tensor<3>) -> Tensor<3> {
         let features = leaky_relu(self.encoder.forward(x.clone()), LEAK);
-        let resized = resize_time(x, to);
-        let features = resize_time(features, to);
-        resized.clone() + self.decoder.forward(Tensor::cat(vec![features, resized], 1))
+        let moved = retarget(x);
+        let features = retarget(features);
+        moved.clone() + self.decoder.forward(Tensor::cat(vec![features, moved], 1))
     }
 }
 
@@ -294,9 +320,21 @@ impl Trained {
         Ok(Trained { generator: load_module(Trained::empty(channels, config), generator)? })
     }
 
-    /// The whole clip `x` (`[1, channels, frames]`) mapped to `frames` frames.
-    pub(crate) fn sample(&self, x: Tensor<3>, frames: usize) -> Tensor<3> {
-        self.generator.forward(x, frames.max(1))
+    /// The whole clip `x` (`[1, channels, frames]`) mapped to `frames` frames along a time map
+    /// ([`crate::arrange`]): the jumps at the most similar windows with [`SampleInit::Source`],
+    /// at random places with [`SampleInit::Noise`].
+    pub(crate) fn sample(
+        &self,
+        x: Tensor<3>,
+        frames: usize,
+        init: SampleInit,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Tensor<3>, NeuralError> {
+        let map = match init {
+            SampleInit::Source => best_map(&x, frames.max(1))?,
+            SampleInit::Noise => random_map(rng, x.dims()[2], frames.max(1)),
+        };
+        Ok(self.generator.forward_map(x, &map))
     }
 }
 
@@ -322,7 +360,7 @@ pub(crate) fn train(
 ) -> Result<NeuralModel, NeuralError> {
     let Prepared { frames: _, channels, info, device, mut rng, clip } =
         prepare(source, session.options.seed)?;
-    let body = BodyTerms::new(source, &device)?;
+    let body = BodyTerms::new(source, &info.channel_std, &device)?;
     let mut generator = Generator::new(channels, config, &mut rng, &device);
     let mut discriminator = Discriminator::new(channels, config, &mut rng, &device);
     let adam = AdamConfig::new().with_beta_1(0.5).with_beta_2(0.99);
@@ -342,15 +380,31 @@ pub(crate) fn train(
         let len = real.dims()[2];
         let to = ((len as f64 * factor).round() as usize).max(MIN_FRAMES);
 
-        let fake = generator.forward(real.clone(), to).detach();
+        // The transform: a time map with random jumps, or InGAN's resize; the inverse pass
+        // maps the result back (for a map, to the source frames it shows).
+        let map = rng.random_bool(config.map_share).then(|| random_map(&mut rng, len, to));
+        let forward = |g: &Generator, x: Tensor<3>| match &map {
+            Some(map) => g.forward_map(x, map),
+            None => g.forward(x, to),
+        };
+        // Without autodiff: burn keeps graphs alive that no backward pass consumes.
+        let fake = forward(&generator.valid(), real.clone().inner()).autodiff();
         let loss_d = discriminator.score(fake) - discriminator.score(real.clone());
         let d_value = scalar(loss_d.clone());
         let grads = GradientsParams::from_grads(loss_d.backward(), &discriminator);
         discriminator = opt_d.step(lr, discriminator, grads);
 
-        let fake = generator.forward(real.clone(), to);
+        let fake = forward(&generator, real.clone());
         let adversarial = -discriminator.score(fake.clone());
-        let reconstruction = (generator.forward(fake.clone(), len) - real.clone()).abs().mean();
+        let reconstruction = match &map {
+            Some(map) => {
+                let (inverse, present) = inverse_map(map, len);
+                (generator.forward_map(fake.clone(), &inverse) - warp_time(real.clone(), &present))
+                    .abs()
+                    .mean()
+            }
+            None => (generator.forward(fake.clone(), len) - real.clone()).abs().mean(),
+        };
         let contact = body.contact_loss(fake.clone());
         let root = body.root_loss(fake, real);
         let losses = [

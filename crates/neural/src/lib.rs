@@ -26,6 +26,7 @@
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
+pub(crate) mod arrange;
 pub mod backend;
 pub(crate) mod body;
 pub mod file;

@@ -32,7 +32,7 @@ pub struct SourceInfo {
     /// The foot joints of the contact channels.
     pub feet: FootJoints,
     /// Per-channel standard deviation of the normalized training features; (channels,). The
-    /// models scale their noise by it.
+    /// models work on the features divided by it ([`SourceInfo::whiten`]).
     pub channel_std: Vec<f32>,
 }
 
@@ -70,8 +70,23 @@ impl SourceInfo {
         }
     }
 
+    /// Normalized features `[batch, channels, frames]` divided by their channel deviations:
+    /// the space every model works in, where every channel varies about as much (the feature
+    /// normalization scales whole groups, so single rotation channels are far smaller than
+    /// the root's) and unit Gaussian noise has the clip's spread.
+    pub(crate) fn whiten(&self, x: Tensor<3>) -> Tensor<3> {
+        let std = self.std_tensor(&x.device());
+        x / std
+    }
+
+    /// The inverse of [`SourceInfo::whiten`].
+    pub(crate) fn unwhiten(&self, x: Tensor<3>) -> Tensor<3> {
+        let std = self.std_tensor(&x.device());
+        x * std
+    }
+
     /// The channel deviations as a tensor `[1, channels, 1]`.
-    pub(crate) fn std_tensor(&self, device: &Device) -> Tensor<3> {
+    fn std_tensor(&self, device: &Device) -> Tensor<3> {
         let c = self.channel_std.len();
         Tensor::from_data(
             burn::tensor::TensorData::new(self.channel_std.clone(), [1, c, 1]),
@@ -84,11 +99,14 @@ impl SourceInfo {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SampleInit {
-    /// From the input clip resized to the target length at the coarsest scale, then refined:
-    /// keeps the order of the content (what summaries and expansions need).
+    /// From the input clip rearranged to the target length at its own speed (played in order
+    /// with a few jumps back or ahead at the most similar windows, see `arrange.rs`), at the
+    /// coarsest scale for the pyramids, then refined along the reconstruction path: keeps the
+    /// order and the speed of the content (what summaries and expansions need).
     #[default]
     Source,
-    /// From noise at the coarsest scale (the papers' random generation): a new arrangement.
+    /// From noise at the coarsest scale (the papers' random generation; InGAN: a time map with
+    /// the jumps at random places): a new arrangement.
     Noise,
 }
 
@@ -97,7 +115,7 @@ pub enum SampleInit {
 pub struct SampleOptions {
     /// Seed of the sampling noise.
     pub seed: u64,
-    /// Where the coarsest scale comes from (InGAN has no noise and ignores it).
+    /// Where the coarsest scale comes from.
     pub init: SampleInit,
 }
 
@@ -207,14 +225,15 @@ impl NeuralModel {
             .map(|(i, &v)| to.normalize(i % channels, from.denormalize(i % channels, v)))
             .collect();
         let device = default_device();
-        let x = rows_to_tensor(&converted, input.num_frames(), channels, &device);
+        let x =
+            self.source.whiten(rows_to_tensor(&converted, input.num_frames(), channels, &device));
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
         let y = match &self.nets {
-            Nets::Ingan(nets) => nets.sample(x, frames),
-            Nets::Sinddm(nets) => nets.sample(&self.source, x, frames, options.init, &mut rng),
-            Nets::Ganimator(nets) => nets.sample(&self.source, x, frames, options.init, &mut rng),
+            Nets::Ingan(nets) => nets.sample(x, frames, options.init, &mut rng)?,
+            Nets::Sinddm(nets) => nets.sample(x, frames, options.init, &mut rng)?,
+            Nets::Ganimator(nets) => nets.sample(x, frames, options.init, &mut rng)?,
         };
-        let rows = tensor_to_rows(y)?;
+        let rows = tensor_to_rows(self.source.unwhiten(y))?;
         let back: Vec<f32> = rows
             .iter()
             .enumerate()

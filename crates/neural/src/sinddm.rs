@@ -4,19 +4,25 @@
 //! - **Pyramid**: `levels` lengths from `coarsest_fraction * frames` to `frames`, about
 //!   `sqrt 2` apart by default; level `s` of the clip is the clip resized to its length.
 //! - **Forward process** at level `s` and step `t` of `T`: with `m = t / T`,
-//!   `x_t = (1 - m) x + m b + sigma_s m std * eps`, where `b` is the blurred level (the level
-//!   below, resized up; zero, the mean, at the coarsest level), `std` the per-channel deviation
-//!   of the clip and `sigma_s` the noise of the level (`coarse_noise` at the coarsest, where
+//!   `x_t = (1 - m) x + m b + sigma_s m eps`, where `b` is the blurred level (the level
+//!   below, resized up; zero, the mean, at the coarsest level), on whitened features
+//!   ([`SourceInfo::whiten`], so unit noise has the clip's spread) and `sigma_s` the noise of
+//!   the level (`coarse_noise` at the coarsest, where
 //!   `x_T` is pure noise; `fine_noise` above). Blur and noise are mixed as SinDDM does.
 //! - **Denoiser**: a small fully convolutional network over time (kernel 3, so a receptive
 //!   field of `2 * (blocks + 2) + 1` frames: narrow, so it cannot memorize the clip) that
 //!   predicts `x` from `x_t`, conditioned on the step and the level through sinusoidal
 //!   embeddings and an MLP, added to every hidden block. `[batch, channels, frames]` in and out.
 //! - **Sampling** coarse to fine at any length: the level lengths scale with the requested
-//!   length; each level starts from its `b` (noise at the coarsest, or the input clip resized
-//!   with [`SampleInit::Source`]) plus noise and runs the deterministic (DDIM-like, Song et al.
-//!   2021) update `x_{t-1} = (1 - m') x0 + m' b + sigma m' std * eps_hat` with
-//!   `eps_hat` the noise implied by the prediction, plus `eta` of fresh noise.
+//!   length; each level starts from its `b` plus noise and runs the deterministic (DDIM-like,
+//!   Song et al. 2021) update `x_{t-1} = (1 - m') x0 + m' b + sigma m' eps_hat` with
+//!   `eps_hat` the noise implied by the prediction, plus `eta` of fresh noise. With
+//!   [`SampleInit::Noise`] every level starts at step `T` (SinDDM's generation). With
+//!   [`SampleInit::Source`] the coarsest level is the input at that level, rearranged to the
+//!   new length at its own speed ([`crate::arrange`]), noised to step `source_start * T` and
+//!   denoised (SDEdit, Meng et al., ICLR 2022), and each finer level starts at step
+//!   `fine_start * T` from the level below: a few small steps that restore detail and smooth
+//!   the seams without inventing new motion.
 //!
 //! Training draws a level and a step per window, on random windows of `crop_frames` frames.
 
@@ -29,6 +35,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::arrange::{best_map, warp_time};
 use crate::backend::{
     default_device, noise, pyramid_lengths, random_windows, resize_time, scalar, scaled_lengths,
 };
@@ -63,6 +70,9 @@ pub struct SinddmConfig {
     /// Where sampling from [`SampleInit::Source`] starts at the coarsest level, as a share of
     /// the steps (1: from pure noise around the resized input).
     pub source_start: f32,
+    /// The same at the finer levels, each from the level below resized (1: from the full noise
+    /// of the forward process, as SinDDM samples).
+    pub fine_start: f32,
     /// Training steps.
     pub steps: usize,
     /// Frames of each training window.
@@ -80,15 +90,16 @@ impl Default for SinddmConfig {
             coarsest_fraction: 0.18,
             hidden: 96,
             blocks: 3,
-            diffusion_steps: 40,
+            diffusion_steps: 20,
             coarse_noise: 1.0,
             fine_noise: 0.5,
-            eta: 0.3,
-            source_start: 0.6,
-            steps: 3000,
+            eta: 0.0,
+            source_start: 0.15,
+            fine_start: 0.1,
+            steps: 10000,
             crop_frames: 96,
             batch: 8,
-            learning_rate: 5e-4,
+            learning_rate: 1e-3,
         }
     }
 }
@@ -125,9 +136,13 @@ impl SinddmConfig {
             "must be positive".into()
         })?;
         check(
-            (0.0..=1.0).contains(&self.eta) && self.source_start > 0.0 && self.source_start <= 1.0,
+            (0.0..=1.0).contains(&self.eta)
+                && self.source_start > 0.0
+                && self.source_start <= 1.0
+                && self.fine_start > 0.0
+                && self.fine_start <= 1.0,
             "sinddm.eta",
-            || "eta in [0, 1], source_start in (0, 1]".into(),
+            || "eta in [0, 1], source_start and fine_start in (0, 1]".into(),
         )?;
         check(self.steps >= 1 && self.batch >= 1, "sinddm.steps", || {
             "steps and batch must be at least 1".into()
@@ -246,28 +261,36 @@ impl Trained {
     /// Samples `frames` frames coarse to fine; `x`: the input clip `[1, channels, frames_in]`.
     pub(crate) fn sample(
         &self,
-        source: &SourceInfo,
         x: Tensor<3>,
         frames: usize,
         init: SampleInit,
         rng: &mut ChaCha8Rng,
-    ) -> Tensor<3> {
+    ) -> Result<Tensor<3>, NeuralError> {
         let device = x.device();
-        let channels = x.dims()[1];
-        let std = source.std_tensor(&device);
+        let [_, channels, frames_in] = x.dims();
         let lengths =
             scaled_lengths(&self.state.lengths, frames.max(1), MIN_FRAMES.min(frames.max(1)));
-        let total = self.config.diffusion_steps;
+        let config = &self.config;
+        let total = config.diffusion_steps;
         let mut current: Option<Tensor<3>> = None;
         for (level, &len) in lengths.iter().enumerate() {
-            let sigma = self.config.sigma(level);
+            let sigma = config.sigma(level);
             let (base, start) = match (&current, init) {
-                (Some(previous), _) => (resize_time(previous.clone(), len), total),
+                (Some(previous), SampleInit::Source) => {
+                    let start =
+                        ((config.fine_start * total as f32).round() as usize).clamp(1, total);
+                    (resize_time(previous.clone(), len), start)
+                }
+                (Some(previous), SampleInit::Noise) => (resize_time(previous.clone(), len), total),
                 (None, SampleInit::Noise) => (Tensor::zeros([1, channels, len], &device), total),
                 (None, SampleInit::Source) => {
-                    let start = ((self.config.source_start * total as f32).round() as usize)
-                        .clamp(1, total);
-                    (resize_time(x.clone(), len), start)
+                    let start =
+                        ((config.source_start * total as f32).round() as usize).clamp(1, total);
+                    // The input at the coarsest level, rearranged at its own speed.
+                    let floor = MIN_FRAMES.min(frames.max(1));
+                    let coarse_len = scaled_lengths(&self.state.lengths, frames_in, floor)[0];
+                    let coarse = resize_time(x.clone(), coarse_len);
+                    (warp_time(coarse.clone(), &best_map(&coarse, len)?), start)
                 }
             };
             // At the coarsest level from the input, the base is the signal itself (SDEdit-like):
@@ -277,10 +300,9 @@ impl Trained {
             let m_start = start as f32 / total as f32;
             let mut y = if coarse_source {
                 base.clone() * (1.0 - m_start)
-                    + std.clone() * noise(rng, [1, channels, len], &device) * (sigma * m_start)
+                    + noise(rng, [1, channels, len], &device) * (sigma * m_start)
             } else {
-                base.clone()
-                    + std.clone() * noise(rng, [1, channels, len], &device) * (sigma * m_start)
+                base.clone() + noise(rng, [1, channels, len], &device) * (sigma * m_start)
             };
             let base_for_mix =
                 if coarse_source { Tensor::zeros([1, channels, len], &device) } else { base };
@@ -293,17 +315,17 @@ impl Trained {
                 }
                 let m_next = (t - 1) as f32 / total as f32;
                 let mean_now = predicted.clone() * (1.0 - m) + base_for_mix.clone() * mix(m);
-                let eps = (y - mean_now) / (std.clone() * (sigma * m));
+                let eps = (y - mean_now) / (sigma * m);
                 let fresh = noise(rng, [1, channels, len], &device);
-                let eta = self.config.eta;
+                let eta = config.eta;
                 let eps = eps * (1.0 - eta * eta).sqrt() + fresh * eta;
                 y = predicted * (1.0 - m_next)
                     + base_for_mix.clone() * mix(m_next)
-                    + std.clone() * eps * (sigma * m_next);
+                    + eps * (sigma * m_next);
             }
             current = Some(y);
         }
-        current.unwrap_or_else(|| Tensor::zeros([1, channels, frames.max(1)], &device))
+        Ok(current.unwrap_or_else(|| Tensor::zeros([1, channels, frames.max(1)], &device)))
     }
 }
 
@@ -333,7 +355,6 @@ pub(crate) fn train(
 ) -> Result<NeuralModel, NeuralError> {
     let Prepared { frames, channels, info, device, mut rng, clip } =
         prepare(source, session.options.seed)?;
-    let std = info.std_tensor(&device);
     let state = State {
         lengths: pyramid_lengths(frames, config.levels, config.coarsest_fraction, MIN_FRAMES),
     };
@@ -349,7 +370,6 @@ pub(crate) fn train(
     let mut denoiser = Denoiser::new(channels, config, &mut rng, &device);
     let mut optimizer = AdamConfig::new().with_beta_1(0.9).with_beta_2(0.99).init();
     let total = config.diffusion_steps;
-    let weight = info.channel_std.iter().map(|s| s * s).sum::<f32>() / channels as f32;
     for _ in 0..config.steps {
         if session.should_stop() || session.out_of_time(1.0) {
             break;
@@ -369,9 +389,9 @@ pub(crate) fn train(
         let eps = noise(&mut rng, [batch, channels, len], &device);
         let noisy = x.clone() * (m_tensor.clone().neg() + 1.0)
             + b * m_tensor.clone()
-            + std.clone() * eps * m_tensor * config.sigma(level);
+            + eps * m_tensor * config.sigma(level);
         let predicted = denoiser.forward(noisy, &steps, &vec![level as f32; batch]);
-        let loss = (predicted - x).powf_scalar(2.0).mean() / weight;
+        let loss = (predicted - x).powf_scalar(2.0).mean();
         let value = scalar(loss.clone());
         let grads = GradientsParams::from_grads(loss.backward(), &denoiser);
         denoiser = optimizer.step(config.learning_rate, denoiser, grads);

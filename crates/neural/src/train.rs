@@ -17,7 +17,8 @@ use crate::{ModelConfig, NeuralError, ganimator, ingan, sinddm};
 pub(crate) const MIN_FRAMES: usize = 12;
 
 /// What every model's training starts from: the clip's shape and normalization, the autodiff
-/// device, the seeded generator and the clip as a tensor `[1, channels, frames]`.
+/// device, the seeded generator and the clip as a tensor `[1, channels, frames]`, whitened
+/// ([`SourceInfo::whiten`]).
 pub(crate) struct Prepared {
     pub(crate) frames: usize,
     pub(crate) channels: usize,
@@ -37,7 +38,7 @@ pub(crate) fn prepare(source: &FeatureMatrix, seed: u64) -> Result<Prepared, Neu
     let info = SourceInfo::of(source);
     let device = default_device().autodiff();
     let rng = ChaCha8Rng::seed_from_u64(seed);
-    let clip = rows_to_tensor(source.data(), frames, channels, &device);
+    let clip = info.whiten(rows_to_tensor(source.data(), frames, channels, &device));
     Ok(Prepared { frames, channels, info, device, rng, clip })
 }
 

@@ -67,6 +67,9 @@ fn training_lowers_the_losses_that_must_fall() {
         c.learning_rate = 2e-3;
         // The reconstruction dominates, so the optimizer must bring it down.
         c.reconstruction_weight = 100.0;
+        // Only InGAN's resize, whose inverse pass starts far from the clip (the inverse of a
+        // time map starts near it, the decoder's correction being small at first).
+        c.map_share = 0.0;
     }
     let mut sinddm = ModelConfig::tiny(ModelKind::Sinddm);
     sinddm.set_steps(150);
@@ -101,7 +104,9 @@ fn a_saved_model_loads_and_samples_the_same_output_for_the_same_seed() {
             let a = model.synthesize(&features, 90, &options).unwrap();
             let b = loaded.synthesize(&features, 90, &options).unwrap();
             assert_eq!(a.data(), b.data(), "{kind:?} {init:?}");
-            if kind != ModelKind::Ingan {
+            // Sampling from the source is deterministic for the GANs (a time map, no noise);
+            // SinDDM's starts from noise either way.
+            if kind == ModelKind::Sinddm || init == SampleInit::Noise {
                 let other = SampleOptions { seed: 12, init };
                 let c = loaded.synthesize(&features, 90, &other).unwrap();
                 assert_ne!(a.data(), c.data(), "{kind:?} {init:?}: the seed changes the noise");
