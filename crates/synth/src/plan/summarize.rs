@@ -30,6 +30,14 @@ pub(crate) type Route = Vec<Range<usize>>;
 /// Share of a long clip's summary kept for common material before spans are planned.
 const COMMON_RESERVE: f64 = 0.2;
 
+/// How much faster than the render's blend rate (`blend_mismatch_per_sec`) a jump that lands
+/// just before a kept run may blend its mismatch: the common frames between the landing and the
+/// run are all the blend gets. *Measured here* (0.5x summaries, after clean-up): on ballet a
+/// bridge blended at 3.3 times the rate left a step of 1.5 times the source's largest, one at
+/// 2.5 times 1.1 times; at 2 times neither ballet nor dancing41-1 steps above the source's
+/// largest, while the render's own rate (1) cost dancing41-1 7% of its distinctive windows.
+const LANDING_MISMATCH_FACTOR: f64 = 2.0;
+
 /// Dropped segments a span tries to restore, most unique first (each try is one table).
 const MAX_RESTORES_PER_SPAN: usize = 8;
 
@@ -383,15 +391,26 @@ impl Problem<'_> {
     }
 
     /// Whether the jump from t to b skips no protected frame, lands on playable frames and,
-    /// unless `exempt`, at least a short blend before a protected frame.
+    /// unless `exempt`, far enough before a protected frame to blend the jump's mismatch at
+    /// [`LANDING_MISMATCH_FACTOR`] times the render's blend rate (at least the shortest blend).
     fn valid(&self, t: usize, b: usize, exempt: bool) -> bool {
         let s = self.context.num_frames;
-        let (run, margin) = (self.context.frames.min_run, self.context.frames.blend_min);
-        b > t + 1
+        let run = self.context.frames.min_run;
+        let basic = b > t + 1
             && b + run <= s
             && !Self::any(&self.protected, t + 1..b)
-            && !Self::any(&self.forbidden, b..b + run)
-            && (exempt || !Self::any(&self.protected, b..(b + margin).min(s)))
+            && !Self::any(&self.forbidden, b..b + run);
+        if !basic || exempt {
+            return basic;
+        }
+        let margin = self.context.frames.blend_min;
+        if Self::any(&self.protected, b..(b + margin).min(s)) {
+            return false;
+        }
+        let mismatch = f64::from(self.context.cut_cost(t + 1, b)).max(0.0).sqrt();
+        let rate = LANDING_MISMATCH_FACTOR * self.config.blend_mismatch_per_sec / self.context.fps;
+        let needed = ((mismatch / rate).ceil() as usize).max(margin);
+        !Self::any(&self.protected, b..(b + needed).min(s))
     }
 
     /// Valid jumps (b, cost including the landing run) leaving each frame t: the good cut
@@ -427,21 +446,25 @@ impl Problem<'_> {
         // and for the landing frames just before it, the cheapest jump in, and above the
         // cheapest direct bridge between consecutive runs (*measured here* on the demo at 40%:
         // without the bridges the three analysed figures, 357 of 456 frames, did not fit).
-        let margin = self.context.frames.blend_min;
+        let (margin, longest) = (self.context.frames.blend_min, self.context.frames.blend_max);
         let protected_runs = forbidden_runs(&self.protected);
-        // The cheapest direct bridge from just after each protected run to just before the next.
+        // Direct bridges from just after each protected run to just before the next, every
+        // valid pair of exit and landing (landings up to the longest blend before the run), so
+        // that the common frames between two kept runs can take many lengths. *Measured
+        // here*: with only the cheapest pair per gap, the fixed lengths of a summary with many
+        // kept runs rarely summed to the target (ballet at 0.5x: eight kept runs, 80 spare
+        // frames, no plan).
         for pair in protected_runs.windows(2) {
             let (before, after) = (&pair[0], &pair[1]);
             let last_landing = after.start.saturating_sub(margin);
             let exits = before.end.saturating_sub(1)..(before.end + window).min(s);
-            let best = exits
-                .flat_map(|t| {
-                    (last_landing.saturating_sub(window)..=last_landing).map(move |b| (t, b))
-                })
-                .filter(|&(t, b)| self.valid(t, b, false))
-                .min_by(|x, y| costs.cost(x.0 + 1, x.1).total_cmp(&costs.cost(y.0 + 1, y.1)));
-            if let Some((t, b)) = best {
-                add(t, b);
+            let landings = after.start.saturating_sub(longest + window)..last_landing + 1;
+            for t in exits {
+                for b in landings.clone() {
+                    if self.valid(t, b, false) {
+                        add(t, b);
+                    }
+                }
             }
         }
         for protected in protected_runs {
@@ -455,7 +478,7 @@ impl Problem<'_> {
                 }
             }
             let last_landing = protected.start.saturating_sub(margin);
-            for b in last_landing.saturating_sub(window)..=last_landing {
+            for b in protected.start.saturating_sub(longest + window)..=last_landing {
                 let best = (0..b.saturating_sub(1))
                     .filter(|&t| self.valid(t, b, false))
                     .min_by(|&x, &y| costs.cost(x + 1, b).total_cmp(&costs.cost(y + 1, b)));

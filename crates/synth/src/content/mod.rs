@@ -8,7 +8,7 @@
 use std::ops::Range;
 
 use mosum_analysis::{
-    AnalysisConfig, Codebook, DistinctiveConfig, SegmentLabel, SourceWindow, Timeline, analyze,
+    AnalysisConfig, Codebook, DistinctiveConfig, SegmentLabel, SourceWindow, analyze,
     distinctive_windows,
 };
 use mosum_features::{Contacts, FeatureMatrix, decode, decode_contacts};
@@ -20,6 +20,10 @@ use crate::patch::{self, PatchConfig, PatchStats, SearchMode};
 use crate::pipeline::{Progress, RetimeError};
 use crate::plan::{self, Plan, PlanConfig, PlanInput, ScoredRange, UserRange};
 use crate::timemap::TimeMap;
+
+mod protect;
+
+use protect::{DISTINCTIVE_PRIORITY, Greedy, UNIQUE_PRIORITY, protected_ranges, windows_within};
 
 /// How the plan is polished.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -130,146 +134,25 @@ pub(crate) struct ContentResult {
     pub(crate) report: ContentReport,
 }
 
-/// Priority added to the scores of the analysis's unique segments (their parts outside the
-/// distinctive windows), so that distinctive windows are dropped only after every such part.
-const UNIQUE_PRIORITY: f32 = 1000.0;
-/// Priority added to the nearest-repeat distances of the distinctive windows: the figures that
-/// nothing else in the clip resembles are the last to go when the target is too short.
-///
-/// *Measured here* (0.5x summaries, share of distinctive windows intact): with the analysis's
-/// unique segments ranked first, cmu_salsa_10 kept 0.26 of its distinctive windows, because its
-/// opening, rare by motif but not distinctive, took a third of the room.
-const DISTINCTIVE_PRIORITY: f32 = 2000.0;
-
-/// Merges overlapping or touching ranges (sorted by start), keeping the highest score.
-fn merge(mut ranges: Vec<ScoredRange>) -> Vec<ScoredRange> {
-    ranges.sort_by_key(|r| r.range.start);
-    let mut merged: Vec<ScoredRange> = Vec::with_capacity(ranges.len());
-    for range in ranges {
-        match merged.last_mut() {
-            Some(last) if range.range.start <= last.range.end => {
-                last.range.end = last.range.end.max(range.range.end);
-                last.score = last.score.max(range.score);
-            }
-            _ => merged.push(range),
-        }
-    }
-    merged
-}
-
-/// Removes from `range` the parts covered by `cover` (disjoint, sorted); what is left, in order.
-fn subtract(range: Range<usize>, cover: &[ScoredRange]) -> Vec<Range<usize>> {
-    let mut out = Vec::new();
-    let mut start = range.start;
-    for c in cover {
-        if c.range.end <= start || c.range.start >= range.end {
-            continue;
-        }
-        if c.range.start > start {
-            out.push(start..c.range.start);
-        }
-        start = start.max(c.range.end);
-    }
-    if start < range.end {
-        out.push(start..range.end);
-    }
-    out
-}
-
-/// `ranges` (disjoint, sorted) cut into pieces of about `chunk` frames (a range shorter than two
-/// chunks stays whole), each scored by the best of `scored` that overlaps it. When the target
-/// cannot hold every protected frame, the planner then gives up the least distinctive second of
-/// a long run instead of the whole run. Whether that keeps more depends on the clip's cut points,
-/// so the plan is tried both ways. *Measured here* (0.5x, distinctive windows intact, whole ->
-/// chunked): ballet 0.83 -> 0.90 (two 2.5 s runs were dropped to save 1.1 s), pirouette
-/// 0.12 -> 0.58, but dancing41-1 0.91 -> 0.82.
-fn chunked(ranges: &[ScoredRange], scored: &[ScoredRange], chunk: usize) -> Vec<ScoredRange> {
-    let chunk = chunk.max(1);
-    let mut out = Vec::new();
-    for range in ranges {
-        let pieces = (range.range.len() / chunk).max(1);
-        if pieces < 2 {
-            out.push(range.clone());
-            continue;
-        }
-        let bounds: Vec<usize> =
-            (0..=pieces).map(|i| range.range.start + i * range.range.len() / pieces).collect();
-        for pair in bounds.windows(2) {
-            let piece = pair[0]..pair[1];
-            let score = scored
-                .iter()
-                .filter(|s| s.range.start < piece.end && piece.start < s.range.end)
-                .map(|s| s.score)
-                .fold(f32::NEG_INFINITY, f32::max);
-            let score = if score.is_finite() { score } else { range.score };
-            out.push(ScoredRange { range: piece, score });
-        }
-    }
-    out
-}
-
-/// The protected ranges (frames of the analysed motion, disjoint, sorted), in two tiers.
-///
-/// Top ([`DISTINCTIVE_PRIORITY`] plus a nearest-repeat distance): the distinctive `windows`,
-/// and the core of every unique segment of `timeline`: its span from the first to the last
-/// distinctive window it overlaps, scored by the least distinctive of them. A figure is played
-/// whole: a spin repeats within itself, so its middle is not distinctive, yet cutting it would
-/// break the figure. Second ([`UNIQUE_PRIORITY`] plus the segment's score): the rest of the
-/// unique segments (with `follow_through` frames added), which are rare by motif but resemble
-/// something else in the clip; they go first when the target is too short.
-fn protected_ranges(
-    timeline: &Timeline,
-    windows: &[SourceWindow],
-    follow_through: usize,
-    chunk: Option<usize>,
-) -> Vec<ScoredRange> {
-    let frames = timeline.num_frames;
-    let distinctive: Vec<ScoredRange> = windows
-        .iter()
-        .map(|w| ScoredRange {
-            range: w.start_frame.min(frames)..w.end_frame.min(frames),
-            score: DISTINCTIVE_PRIORITY + w.nearest_repeat.max(0.0),
-        })
-        .filter(|r| !r.range.is_empty())
-        .collect();
-    let mut top = distinctive.clone();
-    let mut second = Vec::new();
-    for segment in timeline.segments.iter().filter(|s| s.kind == SegmentLabel::Unique) {
-        let range = segment.start_frame..(segment.end_frame + follow_through).min(frames);
-        let overlapping: Vec<&ScoredRange> = distinctive
-            .iter()
-            .filter(|w| w.range.start < range.end && range.start < w.range.end)
-            .collect();
-        if let (Some(first), Some(last)) = (overlapping.first(), overlapping.last()) {
-            let core = first.range.start.max(range.start)..last.range.end.min(range.end);
-            let score = overlapping.iter().map(|w| w.score).fold(f32::INFINITY, f32::min);
-            if !core.is_empty() {
-                top.push(ScoredRange { range: core, score });
-            }
-        }
-        second.push(ScoredRange { range, score: UNIQUE_PRIORITY + segment.score });
-    }
-    let top = match chunk {
-        Some(chunk) => chunked(&merge(top.clone()), &top, chunk),
-        None => merge(top),
-    };
-    let mut out = top.clone();
-    for segment in merge(second) {
-        for range in subtract(segment.range.clone(), &top) {
-            out.push(ScoredRange { range, score: segment.score });
-        }
-    }
-    out.sort_by_key(|r| r.range.start);
-    out
-}
+/// Shares of the summary's length that the subsets of the distinctive windows may fill, when
+/// all of them do not fit.
+const WINDOW_BUDGETS: [f64; 2] = [1.0, 0.95];
 
 /// Summary tables above this many cells (source frames x target frames) get three relaxation
 /// attempts instead of nine.
 const LARGE_PLAN_CELLS: usize = 4_000_000;
 
-/// How a plan ranks among the relaxation attempts: distinctive windows played whole, then kept
-/// frames of the top tier, then of the second.
-type PlanRank = (usize, (usize, usize));
+/// How a plan ranks among the relaxation attempts: whether its played speed stays near the
+/// first plan's (see [`SPEED_RANK_MARGIN`]), distinctive windows played whole, then kept frames
+/// of the top tier, then of the second.
+type PlanRank = (bool, usize, (usize, usize));
+
+/// A plan whose played speed (mean joint speed of its frames over the clip's) lies further from
+/// 1 than the first plan found by more than this ranks below every plan that does not: the
+/// subsets of the distinctive windows can fill a summary with the clip's liveliest stretch
+/// alone. *Measured here*: pirouette at 0.5x, one such plan kept 17 of 24 windows instead of 14
+/// but played at 1.38 instead of 0.85, and its feet slid 1.34 times the clip's.
+const SPEED_RANK_MARGIN: f64 = 0.1;
 
 /// How many of `windows` (frames of a `frames`-frame source) `times` plays whole: every frame of
 /// the window, in order, on consecutive output frames.
@@ -481,17 +364,34 @@ pub(crate) fn retime_content(
         min_run_secs: config.plan.min_run_secs * 0.6,
         ..config.plan.clone()
     };
-    let attempts: [(&[ScoredRange], &PlanConfig); 9] = [
+    // Subsets of the distinctive windows that fit the summary with room to spare for the
+    // transitions between them, for when the whole top tier does not fit.
+    let large = frames.saturating_mul(target) > LARGE_PLAN_CELLS && target < frames;
+    let gap = config.plan.frames(fps).blend_min;
+    let budgeted: Vec<Vec<ScoredRange>> = if target < frames && !large {
+        let budgets = WINDOW_BUDGETS.iter().map(|share| (target as f64 * share) as usize);
+        budgets
+            .flat_map(|budget| [(budget, Greedy::Alone), (budget, Greedy::Ratio)])
+            .filter_map(|(budget, greedy)| windows_within(&windows, frames, budget, gap, greedy))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut attempts: Vec<(&[ScoredRange], &PlanConfig)> = vec![
         (&protected, &config.plan),
         (&chunked_protected, &config.plan),
         (&unique_only, &config.plan),
         (&chunked_unique_only, &config.plan),
-        (&protected, &loose),
-        (&chunked_protected, &loose),
-        (&unique_only, &loose),
-        (&chunked_unique_only, &loose),
-        (&[], &config.plan),
     ];
+    attempts.extend(budgeted.iter().map(|ranges| (ranges.as_slice(), &config.plan)));
+    attempts.extend([
+        (protected.as_slice(), &loose),
+        (chunked_protected.as_slice(), &loose),
+        (unique_only.as_slice(), &loose),
+        (chunked_unique_only.as_slice(), &loose),
+    ]);
+    attempts.extend(budgeted.iter().map(|ranges| (ranges.as_slice(), &loose)));
+    attempts.push((&[], &config.plan));
     // A plan that had to drop protected frames is kept only if no looser protection does better:
     // kept frames of the top tier first, then of the unique segments.
     let kept_in = |plan: &Plan, low: f32, high: f32| -> usize {
@@ -504,9 +404,13 @@ pub(crate) fn retime_content(
     let unique_kept = |plan: &Plan| -> (usize, usize) {
         (kept_in(plan, top, f32::INFINITY), kept_in(plan, UNIQUE_PRIORITY, top))
     };
-    // Plans are ranked by the distinctive windows they play whole, then by protected frames.
-    let rank = |plan: &Plan| -> PlanRank {
-        (windows_played_whole(&plan.time_map(), &windows, frames), unique_kept(plan))
+    // Plans are ranked by their speed, the distinctive windows they play whole, then by
+    // protected frames.
+    let mut reference_speed: Option<f64> = None;
+    let mut rank = |plan: &Plan| -> PlanRank {
+        let reference = *reference_speed.get_or_insert(plan.played_speed);
+        let calm = (plan.played_speed - 1.0).abs() <= (reference - 1.0).abs() + SPEED_RANK_MARGIN;
+        (calm, windows_played_whole(&plan.time_map(), &windows, frames), unique_kept(plan))
     };
     let total_in = |low: f32, high: f32| -> usize {
         protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
@@ -518,9 +422,9 @@ pub(crate) fn retime_content(
     // summary that drops and restores segments builds several: above LARGE_PLAN_CELLS only the
     // whole-run attempts at the default cut points and the last resort are tried (a 20,000-frame
     // clip at 120 fps, 5,000 x 2,500 cells, took 30 s with all nine).
-    let large = frames.saturating_mul(target) > LARGE_PLAN_CELLS && target < frames;
+    let last = attempts.len() - 1;
     let attempts =
-        attempts.iter().enumerate().filter(|(index, _)| !large || [0, 2, 8].contains(index));
+        attempts.iter().enumerate().filter(|&(index, _)| !large || [0, 2, last].contains(&index));
     for (_, &(ranges, plan_config)) in attempts {
         match plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config) {
             Ok(plan) => {
