@@ -392,7 +392,8 @@ impl Problem<'_> {
 
     /// Whether the jump from t to b skips no protected frame, lands on playable frames and,
     /// unless `exempt`, far enough before a protected frame to blend the jump's mismatch at
-    /// [`LANDING_MISMATCH_FACTOR`] times the render's blend rate (at least the shortest blend).
+    /// [`LANDING_MISMATCH_FACTOR`] times the render's blend rate (within the shortest and the
+    /// longest blend).
     fn valid(&self, t: usize, b: usize, exempt: bool) -> bool {
         let s = self.context.num_frames;
         let run = self.context.frames.min_run;
@@ -403,13 +404,18 @@ impl Problem<'_> {
         if !basic || exempt {
             return basic;
         }
-        let margin = self.context.frames.blend_min;
+        let (margin, longest) = (self.context.frames.blend_min, self.context.frames.blend_max);
         if Self::any(&self.protected, b..(b + margin).min(s)) {
             return false;
         }
+        // The cost is looked up only when a protected frame is near (on long clips it is a
+        // window distance computed on the spot).
+        if !Self::any(&self.protected, b..(b + longest).min(s)) {
+            return true;
+        }
         let mismatch = f64::from(self.context.cut_cost(t + 1, b)).max(0.0).sqrt();
         let rate = LANDING_MISMATCH_FACTOR * self.config.blend_mismatch_per_sec / self.context.fps;
-        let needed = ((mismatch / rate).ceil() as usize).max(margin);
+        let needed = ((mismatch / rate).ceil() as usize).clamp(margin, longest);
         !Self::any(&self.protected, b..(b + needed).min(s))
     }
 
@@ -448,23 +454,32 @@ impl Problem<'_> {
         // without the bridges the three analysed figures, 357 of 456 frames, did not fit).
         let (margin, longest) = (self.context.frames.blend_min, self.context.frames.blend_max);
         let protected_runs = forbidden_runs(&self.protected);
-        // Direct bridges from just after each protected run to just before the next, every
-        // valid pair of exit and landing (landings up to the longest blend before the run), so
-        // that the common frames between two kept runs can take many lengths. *Measured
-        // here*: with only the cheapest pair per gap, the fixed lengths of a summary with many
-        // kept runs rarely summed to the target (ballet at 0.5x: eight kept runs, 80 spare
-        // frames, no plan).
+        // Direct bridges from just after each protected run to just before the next: of the
+        // valid pairs of exit and landing (landings up to the longest blend before the run),
+        // the cheapest for each number of common frames the bridge plays, so that the gap
+        // between two kept runs can take many lengths. *Measured here*: with only the cheapest
+        // pair per gap, the fixed lengths of a summary with many kept runs rarely summed to
+        // the target (ballet at 0.5x: eight kept runs, 80 spare frames, no plan).
         for pair in protected_runs.windows(2) {
             let (before, after) = (&pair[0], &pair[1]);
             let last_landing = after.start.saturating_sub(margin);
             let exits = before.end.saturating_sub(1)..(before.end + window).min(s);
             let landings = after.start.saturating_sub(longest + window)..last_landing + 1;
+            let mut by_length: Vec<Option<(f32, usize, usize)>> = Vec::new();
             for t in exits {
-                for b in landings.clone() {
-                    if self.valid(t, b, false) {
-                        add(t, b);
+                for b in landings.clone().filter(|&b| self.valid(t, b, false)) {
+                    let length = (t + 1 - before.end) + (after.start - b);
+                    if by_length.len() <= length {
+                        by_length.resize(length + 1, None);
+                    }
+                    let cost = costs.cost(t + 1, b);
+                    if by_length[length].is_none_or(|(best, _, _)| cost < best) {
+                        by_length[length] = Some((cost, t, b));
                     }
                 }
+            }
+            for (_, t, b) in by_length.into_iter().flatten() {
+                add(t, b);
             }
         }
         for protected in protected_runs {

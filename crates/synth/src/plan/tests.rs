@@ -498,3 +498,35 @@ fn expansions_put_the_speed_slack_on_the_replays() {
     }
     assert!(replay_mode > 0, "no plan put its slack on the replays");
 }
+
+#[test]
+fn many_short_kept_runs_fit_a_summary_with_little_spare() {
+    // Nine 1 s runs, 3 s apart, protected; the target leaves about two shortest blends of
+    // common material per gap between them. With one fixed bridge per gap the gaps' lengths
+    // could not be made to sum to the target and runs were dropped.
+    let f = fixture();
+    let config = PlanConfig::default();
+    let fps = f.motion.fps();
+    let run = fps.round() as usize;
+    let protected: Vec<ScoredRange> = (0..9)
+        .map(|i| ScoredRange { range: 60 + 3 * run * i..60 + 3 * run * i + run, score: 1.0 })
+        .collect();
+    let kept: usize = protected.iter().map(|r| r.range.len()).sum();
+    let blend_min = config.frames(fps).blend_min;
+    let target = kept + 8 * 2 * blend_min + run;
+    let input = PlanInput { protected: &protected, ..input(f, &[], &[]) };
+    let p = plan(&input, target, &config).unwrap();
+    assert_eq!(p.time_map().len(), target);
+    assert!(p.segments.iter().all(|s| s.fate == SegmentFate::Kept), "{:?}", p.segments);
+    let counts = times_shown(&p, f.motion.num_frames());
+    for r in &protected {
+        assert!(r.range.clone().all(|i| counts[i] == 1), "{:?}", r.range);
+    }
+    // A cut that lands on common material just before a kept run leaves at least the
+    // shortest blend of source frames there.
+    for pair in p.pieces.windows(2) {
+        if !pair[0].protected && pair[1].protected && pair[0].blend_in_frames > 0 {
+            assert!(pair[0].source.len() >= blend_min, "{:?}", pair[0]);
+        }
+    }
+}
