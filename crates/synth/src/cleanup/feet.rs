@@ -169,7 +169,8 @@ fn pins(
         // the source does on average (`slide_cap`); then its horizontal wander about its mean
         // is scaled down to that pace (the least change that meets it).
         let kept: Vec<usize> = (start..end).filter(|&f| is_kept(f)).collect();
-        let capped = slide_cap.and_then(|cap| capped_wander(positions, joint, &kept, body, cap));
+        let capped = slide_cap
+            .and_then(|cap| capped_stretches(positions, joint, &kept, body, cap, ease_frames));
         if all_kept {
             let Some(capped) = &capped else { continue };
             for (&frame, &p) in kept.iter().zip(capped) {
@@ -250,6 +251,40 @@ fn pins(
         }
     }
     (Pins { weight, inside, offset }, pinned)
+}
+
+/// [`capped_wander`] on each stretch of `frames` (the kept frames of one contact run, sorted)
+/// on its own, a stretch ending where more than `max_gap` frames are not kept: stretches that
+/// far apart are separate copies of the source, and shrinking them all toward one mean moved a
+/// still foot by 7% of the body height (cmu/002_05, whose feet count as in contact throughout);
+/// `None` when no stretch changes.
+fn capped_stretches(
+    positions: &JointPositions,
+    joint: usize,
+    frames: &[usize],
+    body: &BodyFrame,
+    cap: f64,
+    max_gap: usize,
+) -> Option<Vec<DVec3>> {
+    let mut out = Vec::with_capacity(frames.len());
+    let mut changed = false;
+    let mut start = 0;
+    while start < frames.len() {
+        let mut end = start + 1;
+        while end < frames.len() && frames[end] <= frames[end - 1] + 1 + max_gap {
+            end += 1;
+        }
+        let stretch = &frames[start..end];
+        match capped_wander(positions, joint, stretch, body, cap) {
+            Some(capped) => {
+                out.extend(capped);
+                changed = true;
+            }
+            None => out.extend(stretch.iter().map(|&f| positions.at(f, joint))),
+        }
+        start = end;
+    }
+    changed.then_some(out)
 }
 
 /// The positions of foot joint `joint` at `frames` (consecutive frames of one contact run) with

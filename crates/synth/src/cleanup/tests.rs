@@ -442,3 +442,43 @@ fn kept_frames_keep_their_feet_unless_they_slide_too_fast() {
     );
     assert!(matches!(error, Err(CleanupError::Shape { what: "kept frames", .. })));
 }
+
+#[test]
+fn far_apart_kept_stretches_of_one_contact_run_are_capped_each_on_its_own() {
+    // Every foot counts as in contact throughout (as on a boxing clip), the root drifts steadily,
+    // and two stretches 10 s apart are kept copies: each stretch's foot path may be slowed
+    // about its own place, never pulled toward the other stretch's.
+    let setup = Setup::demo();
+    let n = setup.motion.num_frames();
+    let height = setup.body.body_height;
+    let fps = setup.motion.fps();
+    let mut drifting =
+        shift_root(&setup.motion, |frame| DVec3::new(0.3 * height * frame as f64 / fps, 0.0, 0.0));
+    let feet = setup.feet.joints.len();
+    let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
+    let stretch = (2.0 * fps) as usize;
+    let far = (10.0 * fps) as usize;
+    let keep: Vec<bool> =
+        (0..n).map(|f| f < stretch || (far..far + stretch).contains(&f)).collect();
+    let before = JointPositions::compute(&drifting);
+    let config = CleanupConfig { translation: TranslationMode::Off, ..CleanupConfig::default() };
+    clean_up_keeping(
+        &mut drifting,
+        &contacts,
+        &setup.body,
+        &setup.feet,
+        &setup.stats,
+        &config,
+        &keep,
+    )
+    .unwrap();
+    let after = JointPositions::compute(&drifting);
+    // A stretch's own wander is about half its length of drift (0.3 body heights per second
+    // for 2 s): 0.3 body heights; the other stretch lies 3 body heights away.
+    for joint in setup.feet.joints.iter().map(|f| f.joint) {
+        for frame in (0..n).filter(|&f| keep[f]) {
+            let moved = (after.at(frame, joint) - before.at(frame, joint)).length() / height;
+            assert!(moved <= 0.4, "frame {frame}: foot moved {moved} body heights");
+        }
+    }
+}

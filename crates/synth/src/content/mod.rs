@@ -154,20 +154,30 @@ type PlanRank = (bool, usize, (usize, usize));
 /// but played at 1.38 instead of 0.85, and its feet slid 1.34 times the clip's.
 const SPEED_RANK_MARGIN: f64 = 0.1;
 
-/// How many of `windows` (frames of a `frames`-frame source) `times` plays whole: every frame of
-/// the window, in order, on consecutive output frames.
-fn windows_played_whole(times: &TimeMap, windows: &[SourceWindow], frames: usize) -> usize {
+/// How many of `windows` (frames of a `frames`-frame source) `plan` plays whole: every frame of
+/// the window, in order, on consecutive output frames outside the blends of its seams (a cut
+/// straight onto a protected piece blends over its first frames: *measured here*, cmu/002_05 at
+/// 0.5x counted 83 of 87 windows by the time map alone, and 73 were intact).
+fn windows_played_whole(plan: &Plan, windows: &[SourceWindow], frames: usize) -> usize {
+    let times = plan.time_map();
+    let mut blended = vec![false; times.len()];
+    for seam in plan.seams() {
+        blended[seam.start.min(times.len())..seam.end.min(times.len())].fill(true);
+    }
     // run[f]: the longest run of consecutive source frames f, f + 1, ... played on consecutive
     // output frames.
     let mut run = vec![0usize; frames + 1];
     let times = times.times();
-    let whole = |t: f64| (t.fract() == 0.0).then_some(t as usize).filter(|&f| f < frames);
+    let whole = |i: usize| {
+        let t = times[i];
+        (t.fract() == 0.0 && !blended[i]).then_some(t as usize).filter(|&f| f < frames)
+    };
     let mut i = times.len();
     let mut length = 0usize;
     let mut next: Option<usize> = None;
     while i > 0 {
         i -= 1;
-        match whole(times[i]) {
+        match whole(i) {
             Some(f) => {
                 length = if next == Some(f + 1) { length + 1 } else { 1 };
                 run[f] = run[f].max(length);
@@ -410,7 +420,7 @@ pub(crate) fn retime_content(
     let mut rank = |plan: &Plan| -> PlanRank {
         let reference = *reference_speed.get_or_insert(plan.played_speed);
         let calm = (plan.played_speed - 1.0).abs() <= (reference - 1.0).abs() + SPEED_RANK_MARGIN;
-        (calm, windows_played_whole(&plan.time_map(), &windows, frames), unique_kept(plan))
+        (calm, windows_played_whole(plan, &windows, frames), unique_kept(plan))
     };
     let total_in = |low: f32, high: f32| -> usize {
         protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
