@@ -315,7 +315,8 @@ pub(crate) struct ContentArgs {
     /// Weight motifs by tf-idf against this codebook (from `mosum codebook`).
     #[arg(long, value_name = "CODEBOOK.json")]
     pub(crate) codebook: Option<PathBuf>,
-    /// Keep the plan's own blended seams instead of polishing them by patch matching.
+    /// Keep the plan's own blended seams instead of polishing them by patch matching (with
+    /// --model: keep the model's raw output instead of matching it to the clip's patches).
     #[arg(long)]
     pub(crate) no_polish: bool,
     /// Protect only the analysis's unique segments, not also the most distinctive 1 s windows.

@@ -18,7 +18,7 @@ use mosum_motion::{Motion, MotionError};
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::{CleanupConfig, CleanupError, CleanupReport, SourceStats, clean_up_keeping};
-use crate::content::{ContentConfig, ContentReport, retime_content};
+use crate::content::{ContentConfig, ContentReport, PolishConfig, retime_content};
 use crate::detail;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
@@ -82,6 +82,12 @@ pub struct RetimeConfig {
     /// Seed of the method's randomness (noisy initializations); reported with every result.
     #[serde(default)]
     pub seed: u64,
+    /// The patch polish of an external method's result ([`retime_external`]): its frames are
+    /// matched to the clip's patches and blended, as the content method polishes its seams, so
+    /// that a learned model's noise does not reach the output (`enabled: false` keeps the raw
+    /// result). Not used by the built-in methods.
+    #[serde(default)]
+    pub external_polish: PolishConfig,
 }
 
 impl RetimeConfig {
@@ -93,6 +99,7 @@ impl RetimeConfig {
             features: EncodeConfig::default(),
             cleanup: CleanupConfig::default(),
             seed: 0,
+            external_polish: PolishConfig::default(),
         }
     }
 }
@@ -310,7 +317,8 @@ fn synthesize(
     let synthesized = match &config.method {
         _ if external.is_some() => {
             let (name, run) = external.take().ok_or(RetimeError::Internal("external method"))?;
-            synthesize_external(&features, internal_target, internal.num_frames(), name, run)?
+            let polish = &config.external_polish;
+            synthesize_external(&features, internal_target, name, run, polish)?
         }
         Method::Patch(patch_config) => {
             let planned = (patch_config.init == patch::PatchInit::Planned)
@@ -344,18 +352,17 @@ fn synthesize(
                     fallback: None,
                 },
                 // A clip without usable cut points (too short, or one long gesture), or too long
-                // for the planner's table, is retimed by order-keeping patch synthesis instead,
-                // and the report says why.
+                // for the planner's table, is retimed by patch synthesis instead (summaries from
+                // the order-keeping resample, expansions from a plan or a loop chain at speed
+                // 1), and the report says why.
                 Err(RetimeError::NoPlan(reason)) => {
+                    let planned = planned_times(internal, &features.meta().body, internal_target);
                     let mut result = synthesize_patch(
                         &features,
                         internal_target,
-                        &PatchConfig {
-                            init: patch::PatchInit::OrderKeeping,
-                            ..PatchConfig::default()
-                        },
+                        &PatchConfig::default(),
                         config.seed,
-                        None,
+                        planned.as_deref(),
                         progress,
                     )?;
                     result.fallback = Some(format!("patch synthesis, because {reason}"));
@@ -460,20 +467,43 @@ pub fn retime_external(
 fn synthesize_external(
     features: &FeatureMatrix,
     target: usize,
-    source_frames: usize,
     method: &str,
     run: &mut ExternalSynthesis<'_>,
+    polish: &PolishConfig,
 ) -> Result<Synthesized, RetimeError> {
     let rows = run(features, target)
         .map_err(|source| RetimeError::External { method: method.to_string(), source })?;
     if rows.num_frames() != target || rows.num_channels() != features.num_channels() {
         return Err(RetimeError::Internal("the external method returned another shape"));
     }
+    let even = even_times(target, features.num_frames().saturating_sub(1) as f64);
+    if !polish.enabled || polish.iterations == 0 {
+        return Ok(Synthesized {
+            motion: decode(&rows)?,
+            contacts: decode_contacts(&rows),
+            times: even,
+            patch_stats: None,
+            content: None,
+            fallback: None,
+        });
+    }
+    let initial = MatrixRef::new(rows.data(), rows.num_channels())
+        .ok_or(RetimeError::Internal("external result shape"))?;
+    let polish_config = PatchConfig {
+        patch_size: polish.patch_size,
+        alpha: polish.alpha,
+        iterations_per_level: polish.iterations,
+        keep_ends: false,
+        ..PatchConfig::default()
+    };
+    let refined =
+        patch::refine(view(features)?, initial, even.times(), &polish_config, &mut |_| {})?;
+    let polished = features.with_data(target, refined.data)?;
     Ok(Synthesized {
-        motion: decode(&rows)?,
-        contacts: decode_contacts(&rows),
-        times: even_times(target, source_frames.saturating_sub(1) as f64),
-        patch_stats: None,
+        motion: decode(&polished)?,
+        contacts: decode_contacts(&polished),
+        times: refined.source_times,
+        patch_stats: Some(refined.stats),
         content: None,
         fallback: None,
     })
@@ -485,9 +515,10 @@ fn synthesize_external(
 const PLANNED_MAX_SPEED_ERROR: f64 = 0.06;
 
 /// Source times (frames of `motion`) of an exact-length plan of `target` frames with nothing
-/// protected, for [`patch::PatchInit::Planned`]; `None` for a summary, when the clip has no plan
-/// (too short, no cut points) or none that plays at the source's mean joint speed (within
-/// [`PLANNED_MAX_SPEED_ERROR`]), and the synthesis then starts from the plain resample.
+/// protected, for [`patch::PatchInit::Planned`], or of a loop chain ([`plan::loop_chain`]) when
+/// the clip's cut points allow no plan; `None` for a summary, or when the plan cannot play at
+/// the source's mean joint speed (within [`PLANNED_MAX_SPEED_ERROR`]), and the synthesis then
+/// starts from the plain resample.
 fn planned_times(motion: &Motion, body: &BodyFrame, target: usize) -> Option<Vec<f64>> {
     // Summaries start from the plain resample: from a balanced plan, 01_01 and cmu_salsa_10 at
     // 0.5x came out at 0.89x and 0.88x of the source's joint speed (0.5x: 1.03x and 0.90x from
@@ -496,10 +527,17 @@ fn planned_times(motion: &Motion, body: &BodyFrame, target: usize) -> Option<Vec
         return None;
     }
     let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
-    let plan = plan::plan(&input, target, &PlanConfig::default()).ok()?;
-    if (plan.played_speed - 1.0).abs() > PLANNED_MAX_SPEED_ERROR {
-        return None;
-    }
+    let config = PlanConfig::default();
+    let plan = match plan::plan(&input, target, &config) {
+        Ok(plan) if (plan.played_speed - 1.0).abs() <= PLANNED_MAX_SPEED_ERROR => plan,
+        Ok(_) => return None,
+        // No loop plan at all (a clip of a few seconds, no good cut points): the clip once and
+        // one loop replayed at speed 1. *Measured here* at 2x, joint speed over the source's,
+        // from the plain resample: formats/Brekel (4 s) 0.81 -> 0.98 and its coverage 0.40 ->
+        // 0.98, formats/bvh_example (2.5 s) coverage 0.70 -> 1.00; on hand clips the synthesis
+        // still drifts to calm poses (hands/leapmotion 0.65 -> 0.56).
+        Err(_) => plan::loop_chain(&input, target, &config).ok()?,
+    };
     let times = plan.time_map().times().to_vec();
     (times.len() == target).then_some(times)
 }

@@ -82,6 +82,7 @@ fn process(
             features: Default::default(),
             cleanup: Default::default(),
             seed: args.seed,
+            external_polish: Default::default(),
         };
         let (_, frames) = fit_one(&loaded, &config, codebook, &plan, &ProgressBar::hidden())?;
         Ok((loaded.motion.num_frames(), frames))

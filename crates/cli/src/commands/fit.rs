@@ -102,6 +102,7 @@ pub(crate) fn retime_config(length: &LengthArgs, method: Method, seed: u64) -> R
         features: Default::default(),
         cleanup: Default::default(),
         seed,
+        external_polish: Default::default(),
     }
 }
 

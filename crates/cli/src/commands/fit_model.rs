@@ -73,7 +73,8 @@ fn run_loaded(args: &FitArgs, model_path: &Path, ui: &Ui, started: Instant) -> R
     model.check_skeleton(loaded.motion.skeleton()).with_context(|| {
         format!("{}: cannot be retimed with the model {}", loaded.name, model_path.display())
     })?;
-    let config = retime_config(&args.length, mosum_synth::Method::Resample, args.seed);
+    let mut config = retime_config(&args.length, mosum_synth::Method::Resample, args.seed);
+    config.external_polish.enabled = !args.content.no_polish;
     let options = SampleOptions { seed: args.seed, init: args.init.into() };
     let run_started = Instant::now();
     let retimed =

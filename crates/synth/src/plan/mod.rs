@@ -18,6 +18,7 @@
 
 mod balance;
 mod blend;
+mod chain;
 mod config;
 pub mod cost;
 mod expand;
@@ -376,15 +377,46 @@ pub fn plan(
     target_frames: usize,
     config: &PlanConfig,
 ) -> Result<Plan, PlanError> {
+    plan_with(input, target_frames, config, false)
+}
+
+/// An expansion of `input` (nothing protected, kept or dropped is honoured) to `target_frames`
+/// that always exists for a clip of a few frames or more: the clip once, then one loop replayed
+/// (see the `chain` module); for when [`plan`] finds none, as the start of patch synthesis.
+pub fn loop_chain(
+    input: &PlanInput<'_>,
+    target_frames: usize,
+    config: &PlanConfig,
+) -> Result<Plan, PlanError> {
+    plan_with(input, target_frames, config, true)
+}
+
+fn plan_with(
+    input: &PlanInput<'_>,
+    target_frames: usize,
+    config: &PlanConfig,
+    chained: bool,
+) -> Result<Plan, PlanError> {
     config.validate()?;
     if target_frames == 0 {
         return Err(PlanError::Infeasible { target: 0, reason: "the target is empty".into() });
     }
     let context = Context::new(input, config)?;
-    let mut protection =
-        Protection::new(context.num_frames, input.protected, input.keep, input.drop)?;
+    let mut protection = if chained {
+        Protection::new(context.num_frames, &[], &[], &[])?
+    } else {
+        Protection::new(context.num_frames, input.protected, input.keep, input.drop)?
+    };
     let playable = protection.user_drop.iter().filter(|d| !**d).count();
-    let (kind, route, replay_cap) = if target_frames < playable {
+    let (kind, route, replay_cap) = if chained {
+        if target_frames < playable {
+            return Err(PlanError::Infeasible {
+                target: target_frames,
+                reason: "a loop chain only lengthens".into(),
+            });
+        }
+        (PlanKind::Expansion, chain::chain(&context, target_frames)?, 0)
+    } else if target_frames < playable {
         let route =
             summarize::summarize_dropping(&context, &mut protection, target_frames, config)?;
         (PlanKind::Summary, route, 0)

@@ -530,3 +530,28 @@ fn many_short_kept_runs_fit_a_summary_with_little_spare() {
         }
     }
 }
+
+#[test]
+fn loop_chain_plays_the_clip_once_then_one_long_loop_at_speed_1() {
+    let f = fixture();
+    let n = f.motion.num_frames();
+    let config = PlanConfig::default();
+    for target in [n, n + 7, 2 * n, 3 * n + 11] {
+        let p = loop_chain(&input(f, &[], &[]), target, &config).unwrap();
+        assert_eq!(p.kind, PlanKind::Expansion);
+        let times = p.time_map();
+        assert_eq!(times.len(), target);
+        assert!(p.pieces.iter().all(|piece| (piece.speed - 1.0).abs() < 1e-12), "{:?}", p.pieces);
+        assert_eq!(p.pieces[0].source.start, 0);
+        // Every replay is the same loop, at least a third of the clip long (the last one cut
+        // short), and the route is continuous inside each piece.
+        for piece in &p.pieces[1..] {
+            assert_eq!(piece.source.start, p.pieces[1].source.start);
+            if piece.source.end == p.pieces[0].source.end {
+                assert!(3 * piece.source.len() >= n, "{:?}", piece.source);
+            }
+        }
+        assert!((p.played_speed - 1.0).abs() < 0.25, "{}", p.played_speed);
+    }
+    assert!(loop_chain(&input(f, &[], &[]), n - 1, &config).is_err());
+}
