@@ -137,11 +137,14 @@ pub(crate) fn run(args: &BenchModelsArgs, ui: &Ui) -> Result<()> {
                 report.steps_done,
                 report.secs
             ));
-            for scale in scales {
-                let config = RetimeConfig {
+            // Each model as `fit --model` runs it (its result polished by patch matching), and
+            // its raw output (`--no-polish`).
+            for (scale, polish) in scales.iter().flat_map(|&s| [(s, true), (s, false)]) {
+                let mut config = RetimeConfig {
                     seed: args.seed,
                     ..RetimeConfig::new(TargetLength::Scale(scale), Method::Resample)
                 };
+                config.external_polish.enabled = polish;
                 let sample = SampleOptions { seed: args.seed, init: args.init.into() };
                 let started = Instant::now();
                 let result = retime_with_model(&source, &model, &config, &sample);
@@ -149,9 +152,11 @@ pub(crate) fn run(args: &BenchModelsArgs, ui: &Ui) -> Result<()> {
                 let result = result.map_err(|e| format!("{e:#}")).and_then(|r| {
                     evaluate(&source, &r.motion, &metrics).map_err(|e| e.to_string())
                 });
+                let name =
+                    if polish { kind.name().to_string() } else { format!("{} raw", kind.name()) };
                 rows.push(Row {
                     clip: clip.clone(),
-                    method: kind.name().into(),
+                    method: name,
                     scale,
                     train_secs: Some(report.secs),
                     steps: Some(report.steps_done),
