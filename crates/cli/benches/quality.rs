@@ -8,7 +8,8 @@ use std::path::Path;
 use std::process::Command;
 
 /// The clips of the README table.
-const CLIPS: [&str; 8] = [
+const CLIPS: [&str; 11] = [
+    "cmu/002_05.bvh",
     "cmu/01_01.bvh",
     "dance/ballet.bvh",
     "dance/cmu_05_20_daz.bvh",
@@ -17,6 +18,8 @@ const CLIPS: [&str; 8] = [
     "dance/cmu_salsa_10.bvh",
     "dance/dancing41-1.bvh",
     "dance/pirouette.bvh",
+    "formats/Brekel_03_11_2016_15_47_42_body1.bvh",
+    "formats/test_freebvh.bvh",
 ];
 
 /// `value[key]` as a number, or of `value[key].ratio` for the physical measures.
