@@ -139,7 +139,7 @@ pub(crate) struct ContentResult {
 const WINDOW_BUDGETS: [f64; 2] = [1.0, 0.95];
 
 /// Summary tables above this many cells (source frames x target frames) get three relaxation
-/// attempts instead of nine.
+/// attempts instead of all of them (and no subsets of the distinctive windows).
 const LARGE_PLAN_CELLS: usize = 4_000_000;
 
 /// How a plan ranks among the relaxation attempts: whether its played speed stays near the
@@ -357,8 +357,9 @@ pub(crate) fn retime_content(
         body,
     };
     // Relax step by step rather than fail: all protections, then only the highest tier (the
-    // distinctive windows, or the unique segments when there are none), then none; a clip whose
-    // cut points allow no plan at all is synthesized by patches instead.
+    // distinctive windows, or the unique segments when there are none), then subsets of the
+    // distinctive windows that fit, each at the default and at looser cut points, then none; a
+    // clip whose cut points allow no plan at all is synthesized by patches instead.
     let top = if protected.iter().any(|r| r.score >= DISTINCTIVE_PRIORITY) {
         DISTINCTIVE_PRIORITY
     } else {
@@ -431,7 +432,7 @@ pub(crate) fn retime_content(
     // Each attempt is at least one summary table of (source frames x target) cells, and a
     // summary that drops and restores segments builds several: above LARGE_PLAN_CELLS only the
     // whole-run attempts at the default cut points and the last resort are tried (a 20,000-frame
-    // clip at 120 fps, 5,000 x 2,500 cells, took 30 s with all nine).
+    // clip at 120 fps, 5,000 x 2,500 cells, took 30 s with the nine attempts of that time).
     let last = attempts.len() - 1;
     let attempts =
         attempts.iter().enumerate().filter(|&(index, _)| !large || [0, 2, last].contains(&index));

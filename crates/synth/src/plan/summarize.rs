@@ -6,8 +6,8 @@
 //! at least `min_run` long. Moves: play t + 1 (cost: the calm term of a common frame); or jump
 //! from t to a good cut point b > t + 1 and play b..b + min_run (cost: transition, seam, stage
 //! and the skipped frames' uniqueness and duration). Protected frames are never skipped,
-//! forbidden frames never played, and a jump lands at least a short blend before a protected
-//! frame. A summary may start after frame 0 and end before the last frame (paying for the
+//! forbidden frames never played, and a jump lands far enough before a protected frame to blend
+//! its mismatch ([`LANDING_MISMATCH_FACTOR`]). A summary may start after frame 0 and end before the last frame (paying for the
 //! skipped frames). The played count n ends within the speed slack of the target.
 //!
 //! Complexity: O(S * N' * (1 + c)) time and 8 S N' bytes, with S source frames, N' <= (1 +
@@ -449,9 +449,9 @@ impl Problem<'_> {
         }
         // Good cut points are sparse, and a protected segment must be entered and left near its
         // ends: add, for the frames just after each protected run, the cheapest jump onward,
-        // and for the landing frames just before it, the cheapest jump in, and above the
-        // cheapest direct bridge between consecutive runs (*measured here* on the demo at 40%:
-        // without the bridges the three analysed figures, 357 of 456 frames, did not fit).
+        // and for the landing frames just before it, the cheapest jump in, and direct bridges
+        // between consecutive runs (*measured here* on the demo at 40%: without the bridges the
+        // three analysed figures, 357 of 456 frames, did not fit).
         let (margin, longest) = (self.context.frames.blend_min, self.context.frames.blend_max);
         let protected_runs = forbidden_runs(&self.protected);
         // Direct bridges from just after each protected run to just before the next: of the
