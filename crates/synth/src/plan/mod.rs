@@ -377,7 +377,19 @@ pub fn plan(
     target_frames: usize,
     config: &PlanConfig,
 ) -> Result<Plan, PlanError> {
-    plan_with(input, target_frames, config, false)
+    let context = checked_context(input, target_frames, config)?;
+    let mut protection =
+        Protection::new(context.num_frames, input.protected, input.keep, input.drop)?;
+    let playable = protection.user_drop.iter().filter(|d| !**d).count();
+    let (kind, route, replay_cap) = if target_frames < playable {
+        let route =
+            summarize::summarize_dropping(&context, &mut protection, target_frames, config)?;
+        (PlanKind::Summary, route, 0)
+    } else {
+        let (route, cap) = expand::expand(&context, &protection, target_frames, config)?;
+        (PlanKind::Expansion, route, cap)
+    };
+    finish(&context, protection, kind, &route, replay_cap, target_frames, config)
 }
 
 /// An expansion of `input` (nothing protected, kept or dropped is honoured) to `target_frames`
@@ -388,45 +400,44 @@ pub fn loop_chain(
     target_frames: usize,
     config: &PlanConfig,
 ) -> Result<Plan, PlanError> {
-    plan_with(input, target_frames, config, true)
+    let context = checked_context(input, target_frames, config)?;
+    if target_frames < context.num_frames {
+        return Err(PlanError::Infeasible {
+            target: target_frames,
+            reason: "a loop chain only lengthens".into(),
+        });
+    }
+    let protection = Protection::new(context.num_frames, &[], &[], &[])?;
+    let route = chain::chain(&context, target_frames)?;
+    finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
 }
 
-fn plan_with(
+/// The context of a plan of `target_frames` frames, after checking the settings and the target.
+fn checked_context(
     input: &PlanInput<'_>,
     target_frames: usize,
     config: &PlanConfig,
-    chained: bool,
-) -> Result<Plan, PlanError> {
+) -> Result<Context, PlanError> {
     config.validate()?;
     if target_frames == 0 {
         return Err(PlanError::Infeasible { target: 0, reason: "the target is empty".into() });
     }
-    let context = Context::new(input, config)?;
-    let mut protection = if chained {
-        Protection::new(context.num_frames, &[], &[], &[])?
-    } else {
-        Protection::new(context.num_frames, input.protected, input.keep, input.drop)?
-    };
-    let playable = protection.user_drop.iter().filter(|d| !**d).count();
-    let (kind, route, replay_cap) = if chained {
-        if target_frames < playable {
-            return Err(PlanError::Infeasible {
-                target: target_frames,
-                reason: "a loop chain only lengthens".into(),
-            });
-        }
-        (PlanKind::Expansion, chain::chain(&context, target_frames)?, 0)
-    } else if target_frames < playable {
-        let route =
-            summarize::summarize_dropping(&context, &mut protection, target_frames, config)?;
-        (PlanKind::Summary, route, 0)
-    } else {
-        let (route, cap) = expand::expand(&context, &protection, target_frames, config)?;
-        (PlanKind::Expansion, route, cap)
-    };
+    Context::new(input, config)
+}
+
+/// The plan of `route`: its pieces at exact length, cuts, speed and what became of `protection`.
+fn finish(
+    context: &Context,
+    protection: Protection,
+    kind: PlanKind,
+    route: &summarize::Route,
+    replay_cap: usize,
+    target_frames: usize,
+    config: &PlanConfig,
+) -> Result<Plan, PlanError> {
     let protected = protection.protected_mask();
-    let played_speed = 1.0 + balance::played_energy(&context.energy, &route);
-    let built = slack::build(&context, &route, &protected, target_frames, config)?;
+    let played_speed = 1.0 + balance::played_energy(&context.energy, route);
+    let built = slack::build(context, route, &protected, target_frames, config)?;
     Ok(Plan {
         kind,
         source_frames: context.num_frames,
