@@ -379,15 +379,19 @@ pub(crate) fn retime_content(
     // transitions between them, for when the whole top tier does not fit.
     let large = frames.saturating_mul(target) > LARGE_PLAN_CELLS && target < frames;
     let gap = config.plan.frames(fps).blend_min;
-    let budgeted: Vec<Vec<ScoredRange>> = if target < frames && !large {
+    let mut budgeted: Vec<Vec<ScoredRange>> = Vec::new();
+    if target < frames && !large {
         let budgets = WINDOW_BUDGETS.iter().map(|share| (target as f64 * share) as usize);
-        budgets
+        let subsets = budgets
             .flat_map(|budget| [(budget, Greedy::Alone), (budget, Greedy::Ratio)])
-            .filter_map(|(budget, greedy)| windows_within(&windows, frames, budget, gap, greedy))
-            .collect()
-    } else {
-        Vec::new()
-    };
+            .filter_map(|(budget, greedy)| windows_within(&windows, frames, budget, gap, greedy));
+        // The greedy variants and budgets often agree: each subset is planned once.
+        for subset in subsets {
+            if !budgeted.contains(&subset) {
+                budgeted.push(subset);
+            }
+        }
+    }
     let mut attempts: Vec<(&[ScoredRange], &PlanConfig)> = vec![
         (&protected, &config.plan),
         (&chunked_protected, &config.plan),
