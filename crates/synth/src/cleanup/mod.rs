@@ -28,7 +28,7 @@ mod even;
 pub mod feet;
 mod guard;
 pub mod measure;
-mod stats;
+pub(crate) mod stats;
 #[cfg(test)]
 mod tests;
 pub mod translation;

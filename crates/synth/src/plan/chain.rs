@@ -17,8 +17,8 @@ const SPEED_WEIGHT: f64 = 20.0;
 const MIN_LOOP_SHARE: f64 = 1.0 / 3.0;
 
 /// The route of `target` frames (`target >= context.num_frames`), or an error for a clip too
-/// short for any loop.
-pub(super) fn chain(context: &Context, target: usize) -> Result<Route, PlanError> {
+/// short for any loop. `excursion` weighs [`Context::excursion`] of the replayed loop.
+pub(super) fn chain(context: &Context, target: usize, excursion: f64) -> Result<Route, PlanError> {
     let s = context.num_frames;
     let min_loop = ((s as f64 * MIN_LOOP_SHARE).ceil() as usize).max(context.frames.min_run);
     let costs = &context.costs;
@@ -39,7 +39,9 @@ pub(super) fn chain(context: &Context, target: usize) -> Result<Route, PlanError
     };
     // Jump from t (played last) back to b: the cost of playing b after t is cost(t + 1, b).
     let score = |&(t, b): &(usize, usize)| {
-        costs.normalized(costs.cost(t + 1, b)) + SPEED_WEIGHT * (speed(t, b) - 1.0).abs()
+        costs.normalized(costs.cost(t + 1, b))
+            + SPEED_WEIGHT * (speed(t, b) - 1.0).abs()
+            + excursion * context.excursion(b, t + 1, b..t + 1)
     };
     let best = (s / 2..s.saturating_sub(1))
         .flat_map(|t| (0..=t.saturating_sub(min_loop)).map(move |b| (t, b)))

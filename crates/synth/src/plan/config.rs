@@ -25,6 +25,11 @@ pub struct PlanWeights {
     /// Cost of a cut per squared body height that the root's floor position differs between
     /// the frame after the cut's start and its landing frame (the drift a seam introduces).
     pub stage: f64,
+    /// In-place clips: cost of a loop per squared body height that its replay, turned and
+    /// moved as the seam places it, leaves the source's floor range (the furthest root distance
+    /// from the mean floor position). A loop whose ends differ in heading replays turned: a walk
+    /// out and back, looped from the way back into the way out, replays walking off the stage.
+    pub excursion: f64,
     /// Summaries: cost per played common frame of (joint speed / mean joint speed - 1), so the
     /// padding is calm common material rather than the most energetic.
     pub calm: f64,
@@ -40,6 +45,7 @@ impl Default for PlanWeights {
             uniqueness: 1.0,
             skip_secs_squared: 0.1,
             stage: 10.0,
+            excursion: 20.0,
             calm: 0.05,
             slack: 0.1,
         }
@@ -138,7 +144,7 @@ impl PlanConfig {
                 return Err(bad(field, format!("must be positive, got {value}")));
             }
         }
-        let non_negative: [(&'static str, f64); 11] = [
+        let non_negative: [(&'static str, f64); 12] = [
             ("speed_tolerance", self.speed_tolerance),
             ("drift_correction_secs", self.drift_correction_secs),
             ("in_place_range", self.in_place_range),
@@ -147,6 +153,7 @@ impl PlanConfig {
             ("weights.uniqueness", w.uniqueness),
             ("weights.skip_secs_squared", w.skip_secs_squared),
             ("weights.stage", w.stage),
+            ("weights.excursion", w.excursion),
             ("weights.calm", w.calm),
             ("weights.slack", w.slack),
             ("blend_max_secs", self.blend_max_secs),

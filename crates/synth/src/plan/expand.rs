@@ -118,13 +118,15 @@ fn choose_loops(
             range: c.from..c.to,
             cost: w.transition * costs.normalized(c.cost)
                 + w.seam
-                + w.stage * context.stage_distance(c.to, c.from),
+                + w.stage * context.stage_distance(c.to, c.from)
+                + w.excursion * context.excursion(c.from, c.to, c.from..c.to),
         })
         .collect();
     let cost_of = |range: &Range<usize>| {
         w.transition * costs.normalized(context.cut_cost(range.start, range.end))
             + w.seam
             + w.stage * context.stage_distance(range.end, range.start)
+            + w.excursion * context.excursion(range.start, range.end, range.clone())
     };
     // Stretches without a good cut point get their cheapest loop: any loop when the clip has
     // no other, else only one within FALLBACK_MAX_NORMALIZED of the threshold.

@@ -31,6 +31,7 @@ pub mod user;
 
 use std::ops::Range;
 
+use mosum_features::body::{rotate_plane, wrap_angle};
 use mosum_features::{BodyFrame, FeatureError};
 use mosum_motion::{Motion, MotionError, world_positions_all};
 use serde::{Deserialize, Serialize};
@@ -41,6 +42,10 @@ pub use cost::{Candidate, TransitionCosts, aligned_distance};
 pub use segments::{SegmentFate, SegmentOrigin, SegmentOutcome};
 pub use user::{UserRange, UserRangeError};
 
+use crate::cleanup::measure::{
+    TRAVEL_SMOOTH_SECS, half_window, max_distance, mean_point, moving_average,
+};
+use crate::cleanup::stats::{MotionKind, classify};
 use crate::timemap::TimeMap;
 use config::FrameSettings;
 use cost::PointClouds;
@@ -251,6 +256,11 @@ pub(crate) struct Context {
     pub(crate) uniqueness: Vec<f64>,
     /// Root floor position, body heights.
     pub(crate) stage: Vec<[f64; 2]>,
+    /// Root heading about up, radians (0 where the root has none).
+    pub(crate) heading: Vec<f64>,
+    /// The source's floor range (centre and furthest root distance, body heights) when the clip
+    /// stays in place; `None` for locomotion.
+    pub(crate) floor: Option<([f64; 2], f64)>,
     /// Mean joint speed over its clip mean, minus 1.
     pub(crate) energy: Vec<f64>,
     /// The joint point clouds the costs were computed from.
@@ -278,8 +288,11 @@ impl Context {
         let clouds = PointClouds::new(&world, joints, input.body);
         let costs = costs_from_clouds(&clouds, motion.fps(), config);
         let scale = 1.0 / input.body.body_height;
-        let stage =
-            (0..num_frames).map(|f| input.body.plane(motion.root_position(f)).map(|x| x * scale));
+        let stage: Vec<[f64; 2]> = (0..num_frames)
+            .map(|f| input.body.plane(motion.root_position(f)).map(|x| x * scale))
+            .collect();
+        let heading =
+            (0..num_frames).map(|f| input.body.heading(motion.rotation(f, 0)).unwrap_or(0.0));
         let energy = energy(&world, joints, num_frames);
         drop(world);
         Ok(Context {
@@ -288,7 +301,9 @@ impl Context {
             frames,
             costs,
             uniqueness: rescale(input.uniqueness, num_frames),
-            stage: stage.collect(),
+            floor: floor_range(&stage, motion.frame_time_secs()),
+            stage,
+            heading: heading.collect(),
             energy,
             clouds,
         })
@@ -308,6 +323,8 @@ impl Context {
             costs,
             uniqueness: self.uniqueness[range.clone()].to_vec(),
             stage: self.stage[range.clone()].to_vec(),
+            heading: self.heading[range.clone()].to_vec(),
+            floor: self.floor,
             energy: self.energy[range].to_vec(),
             clouds,
         }
@@ -323,11 +340,49 @@ impl Context {
         }
     }
 
+    /// How far, squared, a replay of `play` leaves the source's floor range when the seam puts
+    /// frame `landing` where frame `continues` would have been (turned by their heading
+    /// difference, moved onto its floor spot): the largest excess over the range's radius,
+    /// body heights squared, over at most [`EXCURSION_SAMPLES`] frames of `play`. 0 for
+    /// locomotion, whose range is its path.
+    pub(crate) fn excursion(&self, landing: usize, continues: usize, play: Range<usize>) -> f64 {
+        let Some((centre, radius)) = self.floor else { return 0.0 };
+        let last = self.num_frames - 1;
+        let (landing, continues) = (landing.min(last), continues.min(last));
+        let turn = wrap_angle(self.heading[continues] - self.heading[landing]);
+        let (from, to) = (self.stage[landing], self.stage[continues]);
+        let play = play.start.min(last)..play.end.min(self.num_frames);
+        let step = play.len().div_ceil(EXCURSION_SAMPLES).max(1);
+        play.step_by(step)
+            .map(|f| {
+                let p = self.stage[f];
+                let [u, v] = rotate_plane([p[0] - from[0], p[1] - from[1]], turn);
+                let placed = [to[0] + u, to[1] + v];
+                let out = (placed[0] - centre[0]).hypot(placed[1] - centre[1]) - radius;
+                out.max(0.0).powi(2)
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Squared floor distance, body heights squared, between the root at `a` and at `b`.
     pub(crate) fn stage_distance(&self, a: usize, b: usize) -> f64 {
         let (p, q) = (self.stage[a.min(self.num_frames - 1)], self.stage[b]);
         (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
     }
+}
+
+/// Frames of a replay that [`Context::excursion`] looks at.
+const EXCURSION_SAMPLES: usize = 64;
+
+/// Centre and furthest distance of the floor path `stage` (body heights) when it stays in
+/// place by the clean-up's rule (see `cleanup::stats::classify`), else `None`.
+fn floor_range(stage: &[[f64; 2]], frame_time_secs: f64) -> Option<([f64; 2], f64)> {
+    let smooth = moving_average(stage, half_window(TRAVEL_SMOOTH_SECS, frame_time_secs));
+    if classify(&smooth, frame_time_secs, 1.0) != MotionKind::InPlace || stage.is_empty() {
+        return None;
+    }
+    let centre = mean_point(stage);
+    Some((centre, max_distance(stage, centre)))
 }
 
 /// The transition costs of `motion` as [`plan`] computes them: windows of `window_secs`,
@@ -408,7 +463,7 @@ pub fn loop_chain(
         });
     }
     let protection = Protection::new(context.num_frames, &[], &[], &[])?;
-    let route = chain::chain(&context, target_frames)?;
+    let route = chain::chain(&context, target_frames, config.weights.excursion)?;
     finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
 }
 

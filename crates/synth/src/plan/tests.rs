@@ -555,3 +555,31 @@ fn loop_chain_plays_the_clip_once_then_one_long_loop_at_speed_1() {
     }
     assert!(loop_chain(&input(f, &[], &[]), n - 1, &config).is_err());
 }
+
+#[test]
+fn a_turned_replay_of_a_walk_out_and_back_leaves_the_floor_range() {
+    // A walk of 1 body height out along x (frames 0..50, heading 0) and back (50..100,
+    // heading pi), in place overall: centre 0.5, radius 0.5.
+    let f = fixture();
+    let mut context = Context::new(&input(f, &[], &[]), &PlanConfig::default()).unwrap();
+    let n = 100;
+    context.num_frames = n;
+    context.stage = (0..n)
+        .map(|i| {
+            let x = if i < 50 { i as f64 / 50.0 } else { (100 - i) as f64 / 50.0 };
+            [x, 0.0]
+        })
+        .collect();
+    context.heading = (0..n).map(|i| if i < 50 { 0.0 } else { std::f64::consts::PI }).collect();
+    context.floor = Some(([0.5, 0.0], 0.5));
+    // Looping from the way back (frame 90, x = 0.2) into the way out (frame 10, x = 0.2):
+    // the replay of 10..50 walks out turned round, to x = 0.2 - (0.98 - 0.2) = -0.58 at
+    // frame 49, 0.58 beyond the range.
+    let turned = context.excursion(10, 90, 10..50);
+    assert!((turned - 0.58f64.powi(2)).abs() < 1e-9, "{turned}");
+    // The same stretch looped from where it starts, in the same heading, stays inside.
+    assert_eq!(context.excursion(10, 10, 10..50), 0.0);
+    // Locomotion (no floor range) is never charged.
+    context.floor = None;
+    assert_eq!(context.excursion(10, 90, 10..50), 0.0);
+}
