@@ -1,4 +1,4 @@
-//! Foot joints: found by name (foot, toe, ankle, heel), else by geometry (the lowest leaf
+//! Foot joints: found by name (foot, toe, ankle, heel, and paw or hoof for animal rigs), else by geometry (the lowest leaf
 //! chains), grouped into legs with a left/right side where the names tell.
 
 use mosum_motion::{Motion, Skeleton};
@@ -8,8 +8,9 @@ use crate::body::{self, BodyConfig, UpAxis};
 use crate::error::FeatureError;
 use crate::fk::WorldPositions;
 
-/// Name fragments (lower case) that mark a foot joint.
-const FOOT_WORDS: [&str; 4] = ["foot", "toe", "ankle", "heel"];
+/// Name fragments (lower case) that mark a foot joint (paw and hoof: quadruped rigs that name
+/// their feet so, often only the front pair).
+const FOOT_WORDS: [&str; 6] = ["foot", "toe", "ankle", "heel", "paw", "hoof"];
 /// Name fragments that rule a chain out of the geometric fallback (arms, hands, head).
 const NOT_LEG_WORDS: [&str; 15] = [
     "hand", "finger", "thumb", "index", "middle", "ring", "pinky", "wrist", "arm", "elbow",
@@ -30,7 +31,7 @@ pub enum Side {
 /// How the foot joints were found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FootMethod {
-    /// Joint names containing foot, toe, ankle or heel.
+    /// Joint names containing foot, toe, ankle, heel, paw or hoof.
     Names,
     /// No names matched: the lowest leaf chains below the root.
     Geometry,
@@ -367,6 +368,27 @@ mod tests {
         ] {
             assert_eq!(side_of(name), side, "{name}");
         }
+    }
+
+    #[test]
+    fn quadruped_paws_and_hooves_are_feet_by_name() {
+        let joint = |name: &str, parent: Option<usize>, y: f64| mosum_motion::Joint {
+            name: name.into(),
+            parent,
+            offset: mosum_motion::DVec3::new(0.0, y, 0.0),
+            end_site: None,
+            has_translation: parent.is_none(),
+        };
+        let skeleton = Skeleton::new(vec![
+            joint("Spine", None, 0.0),
+            joint("FrontLegL", Some(0), -10.0),
+            joint("FrontPawL", Some(1), -10.0),
+            joint("HindLegR", Some(0), -10.0),
+            joint("HindHoofR", Some(3), -10.0),
+            joint("Tail", Some(0), 5.0),
+        ])
+        .unwrap();
+        assert_eq!(name_matches(&skeleton), [2, 4]);
     }
 
     #[test]
