@@ -203,7 +203,12 @@ pub(crate) fn up_and_height(
     (up, body_height(skeleton, world, &frames, up))
 }
 
-/// Feet-to-head direction when the names allow, else the larger extent of Y and Z.
+/// How many times larger than its Y component the feet-to-head direction's Z component must be
+/// for Z to be up.
+const Z_UP_DOMINANCE: f64 = 2.0;
+
+/// Feet-to-head direction when the names allow (Y unless Z clearly dominates), else the axis
+/// the leaf tips hang along ([`hanging_axis`]), else the larger extent of Y and Z.
 fn detect_up(skeleton: &Skeleton, world: &WorldPositions, frames: &[usize]) -> UpAxis {
     let feet = feet::name_matches(skeleton);
     let heads: Vec<usize> = (0..skeleton.num_joints())
@@ -212,8 +217,10 @@ fn detect_up(skeleton: &Skeleton, world: &WorldPositions, frames: &[usize]) -> U
             name.contains("head") || name.contains("neck")
         })
         .collect();
+    // Z only when it clearly dominates: a quadruped's head lies further ahead of its feet than
+    // above them, and most BVH files are Y-up.
     let pick = |v: DVec3| {
-        let axis = if v.z.abs() > v.y.abs() { Axis::Z } else { Axis::Y };
+        let axis = if v.z.abs() > Z_UP_DOMINANCE * v.y.abs() { Axis::Z } else { Axis::Y };
         UpAxis { axis, negative: v[axis.index()] < 0.0 }
     };
     if !feet.is_empty() && !heads.is_empty() {
@@ -238,6 +245,9 @@ fn detect_up(skeleton: &Skeleton, world: &WorldPositions, frames: &[usize]) -> U
             return pick(direction);
         }
     }
+    if let Some(up) = hanging_axis(skeleton, world, frames) {
+        return up;
+    }
     // No names to go by: the larger extent of Y and Z, pointing the usual (positive) way.
     let mut extent = DVec3::ZERO;
     for &frame in frames {
@@ -251,6 +261,41 @@ fn detect_up(skeleton: &Skeleton, world: &WorldPositions, frames: &[usize]) -> U
     }
     let axis = if extent.z > extent.y { Axis::Z } else { Axis::Y };
     UpAxis { axis, negative: false }
+}
+
+/// Share of its extent along an axis that the leaf tips must hang below the root, on average,
+/// for [`hanging_axis`] to call that axis up.
+const HANG_MIN: f64 = 0.1;
+
+/// Without names to go by: the axis (+Y or +Z) along which the leaf tips hang below the root
+/// the most, as legs do, measured as the mean drop over the mean extent along that axis, when it
+/// is at least [`HANG_MIN`] and twice the other axis's; else `None`. A crab or a spider is
+/// wider and longer than it is tall, so the larger extent would lay it on its side; its legs
+/// hang below its body whichever way it faces.
+fn hanging_axis(skeleton: &Skeleton, world: &WorldPositions, frames: &[usize]) -> Option<UpAxis> {
+    let leaves: Vec<usize> = (1..skeleton.num_joints()).filter(|&j| skeleton.is_leaf(j)).collect();
+    if leaves.len() < 2 || frames.is_empty() {
+        return None;
+    }
+    let (mut drop, mut extent) = (DVec3::ZERO, DVec3::ZERO);
+    for &frame in frames {
+        let root = world.at(frame, 0);
+        let (mut low, mut high) = (root, root);
+        for &p in world.frame(frame).iter().chain(world.frame_tips(frame)) {
+            low = low.min(p);
+            high = high.max(p);
+        }
+        extent += high - low;
+        let tips = world.frame_tips(frame);
+        drop += leaves.iter().map(|&j| root - tips[j]).sum::<DVec3>() / leaves.len() as f64;
+    }
+    let share = |axis: Axis| {
+        let e = extent[axis.index()];
+        if e > 0.0 { drop[axis.index()] / e } else { 0.0 }
+    };
+    let (y, z) = (share(Axis::Y), share(Axis::Z));
+    let (axis, best, other) = if y >= z { (Axis::Y, y, z) } else { (Axis::Z, z, y) };
+    (best >= HANG_MIN && best >= 2.0 * other.max(0.0)).then_some(UpAxis { axis, negative: false })
 }
 
 /// Largest extent of the rest pose, unless the frames disagree by more than a factor of 2.

@@ -16,6 +16,10 @@ const NOT_LEG_WORDS: [&str; 15] = [
     "hand", "finger", "thumb", "index", "middle", "ring", "pinky", "wrist", "arm", "elbow",
     "shoulder", "head", "neck", "eye", "jaw",
 ];
+/// Feet by geometry lie within this share of the body height above the lowest joint...
+const FLOOR_SHARE: f64 = 0.15;
+/// ...and at least this share below the root.
+const BELOW_ROOT_SHARE: f64 = 0.25;
 /// Frames examined for mean joint heights.
 const SAMPLE_FRAMES: usize = 240;
 
@@ -129,10 +133,12 @@ pub(crate) fn detect(
         FootSelection::Auto => {
             let by_name = name_matches(skeleton);
             if !by_name.is_empty() {
-                let legs = group_legs(skeleton, &by_name)
+                let mut legs: Vec<Vec<usize>> = group_legs(skeleton, &by_name)
                     .into_iter()
                     .map(|leg| ankle_and_toe(skeleton, &leg, &heights))
                     .collect();
+                let more = floor_limbs(skeleton, &heights, body_height, &legs);
+                legs.extend(more);
                 FootJoints { joints: order_legs(skeleton, legs), method: FootMethod::Names }
             } else {
                 let legs = by_geometry(skeleton, &heights, body_height);
@@ -186,21 +192,70 @@ fn ankle_and_toe(skeleton: &Skeleton, leg: &[usize], heights: &[f64]) -> Vec<usi
 
 /// The lowest leaves (away from arms and head) of at least two separate chains.
 fn by_geometry(skeleton: &Skeleton, heights: &[f64], body_height: f64) -> Vec<Vec<usize>> {
-    let floor = heights.iter().copied().fold(f64::INFINITY, f64::min);
-    let near_floor = |j: usize| heights[j] - floor < 0.15 * body_height;
-    let candidates: Vec<usize> = (1..skeleton.num_joints())
-        .filter(|&j| {
-            skeleton.is_leaf(j)
-                && near_floor(j)
-                && heights[j] < heights[0] - 0.25 * body_height
-                && !chain_is_not_leg(skeleton, j)
-        })
-        .collect();
+    let candidates =
+        floor_leaves(skeleton, heights, body_height, |j| !chain_is_not_leg(skeleton, j));
     let legs = group_legs(skeleton, &candidates);
     if legs.len() < 2 {
         return Vec::new();
     }
     let lca = lowest_common_ancestor(skeleton, &candidates);
+    floor_chains(skeleton, heights, body_height, legs, lca)
+}
+
+/// Limbs that the names did not call feet but that stand on the floor all the same (leaves as
+/// [`floor_leaves`] finds them), outside the legs `found` by name: the front legs of a
+/// quadruped rig named as arms and hands, or the hands of a crawl.
+fn floor_limbs(
+    skeleton: &Skeleton,
+    heights: &[f64],
+    body_height: f64,
+    found: &[Vec<usize>],
+) -> Vec<Vec<usize>> {
+    let taken = |j: usize| {
+        found
+            .iter()
+            .flatten()
+            .any(|&f| f == j || is_ancestor(skeleton, j, f) || is_ancestor(skeleton, f, j))
+    };
+    let candidates = floor_leaves(skeleton, heights, body_height, |j| !taken(j));
+    if candidates.is_empty() {
+        return Vec::new();
+    }
+    let legs = group_legs(skeleton, &candidates);
+    let lca = lowest_common_ancestor(skeleton, &candidates);
+    floor_chains(skeleton, heights, body_height, legs, lca)
+}
+
+/// Leaf joints (not the root) that `keep` accepts whose mean height lies within
+/// [`FLOOR_SHARE`] body heights of the lowest joint's and [`BELOW_ROOT_SHARE`] below the root.
+fn floor_leaves(
+    skeleton: &Skeleton,
+    heights: &[f64],
+    body_height: f64,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<usize> {
+    let floor = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    (1..skeleton.num_joints())
+        .filter(|&j| {
+            skeleton.is_leaf(j)
+                && heights[j] - floor < FLOOR_SHARE * body_height
+                && heights[j] < heights[0] - BELOW_ROOT_SHARE * body_height
+                && keep(j)
+        })
+        .collect()
+}
+
+/// The foot joints of each leg of floor leaves: its lowest leaf, after the leaf's parent when
+/// that is near the floor too (and neither the root nor `lca`, where the legs meet).
+fn floor_chains(
+    skeleton: &Skeleton,
+    heights: &[f64],
+    body_height: f64,
+    legs: Vec<Vec<usize>>,
+    lca: Option<usize>,
+) -> Vec<Vec<usize>> {
+    let floor = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let near_floor = |j: usize| heights[j] - floor < FLOOR_SHARE * body_height;
     legs.into_iter()
         .filter_map(|leg| leg.into_iter().min_by(|&a, &b| heights[a].total_cmp(&heights[b])))
         .map(|leaf| match skeleton.parent(leaf) {
@@ -212,8 +267,6 @@ fn by_geometry(skeleton: &Skeleton, heights: &[f64], body_height: f64) -> Vec<Ve
         .collect()
 }
 
-/// Whether a joint or one of its ancestors (the root excluded) is named like an arm, hand or
-/// head part.
 fn chain_is_not_leg(skeleton: &Skeleton, joint: usize) -> bool {
     let mut current = joint;
     while let Some(parent) = skeleton.parent(current) {

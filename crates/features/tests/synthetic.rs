@@ -307,3 +307,92 @@ fn public_detectors_agree_with_encode() {
     let contacts = Contacts::compute(&motion, &body, &feet, &ContactConfig::default()).unwrap();
     assert_eq!(contacts, decode_contacts(&features));
 }
+
+/// A nameless crab: a flat body with `legs` legs spread around it, each reaching 3.5 out and
+/// 1.1 down, so that the body is six times wider than it is tall.
+fn crab(legs: usize) -> Arc<Skeleton> {
+    let mut joints = vec![joint("b0", None, [0.0, 0.0, 0.0], None)];
+    for leg in 0..legs {
+        let angle = TAU * (leg as f64 + 0.5) / legs as f64;
+        let (x, z) = (angle.cos(), angle.sin());
+        let upper = joints.len();
+        joints.push(joint(&format!("s{leg}a"), Some(0), [0.8 * x, 0.0, 0.8 * z], None));
+        joints.push(joint(&format!("s{leg}b"), Some(upper), [1.4 * x, 0.6, 1.4 * z], None));
+        let end = Some([0.0, -0.1, 0.0]);
+        joints.push(joint(&format!("s{leg}c"), Some(upper + 1), [1.3 * x, -1.6, 1.3 * z], end));
+    }
+    Arc::new(Skeleton::new(joints).unwrap())
+}
+
+#[test]
+fn a_nameless_crab_stands_on_its_legs() {
+    for legs in [6, 8] {
+        let rest = Motion::rest(crab(legs), 1.0 / 30.0, 60);
+        let motion = rest
+            .from_fn(60, |f, rotations, translations| {
+                rotations.fill(DQuat::IDENTITY);
+                rotations[0] = DQuat::from_rotation_y(0.02 * f as f64);
+                translations[0] = DVec3::new(0.01 * f as f64, 1.1, 0.0);
+            })
+            .unwrap();
+        let features = encode(&motion, &EncodeConfig::default()).unwrap();
+        let meta = features.meta();
+        // The larger extent (Z, 7 wide) would have laid it on its side.
+        assert_eq!(meta.body.up, UpAxis { axis: mosum_motion::Axis::Y, negative: false });
+        assert_eq!(meta.feet.method, FootMethod::Geometry);
+        assert_eq!(meta.feet.joints.len(), legs, "{legs} legs: one foot each");
+    }
+}
+
+/// A dog-like rig, Y up, facing +Z, longer (1.7) than tall (1.0): hind legs named as legs and
+/// feet, front legs as arms and hands, as quadruped rigs retargeted from humanoids often are.
+fn quadruped() -> Arc<Skeleton> {
+    type Spec = (&'static str, Option<usize>, [f64; 3], Option<[f64; 3]>);
+    let end = Some([0.0, -0.03, 0.0]);
+    let specs: [Spec; 18] = [
+        ("Hips", None, [0.0, 0.0, 0.0], None),
+        ("Spine", Some(0), [0.0, 0.02, 0.25], None),
+        ("Chest", Some(1), [0.0, 0.02, 0.3], None),
+        ("Neck", Some(2), [0.0, 0.15, 0.15], None),
+        ("Head", Some(3), [0.0, 0.2, 0.2], Some([0.0, 0.05, 0.2])),
+        ("LeftShoulder", Some(2), [0.12, -0.05, 0.0], None),
+        ("LeftArm", Some(5), [0.0, -0.2, 0.0], None),
+        ("LeftForeArm", Some(6), [0.0, -0.2, 0.0], None),
+        ("LeftHand", Some(7), [0.0, -0.17, 0.02], end),
+        ("RightShoulder", Some(2), [-0.12, -0.05, 0.0], None),
+        ("RightArm", Some(9), [0.0, -0.2, 0.0], None),
+        ("RightForeArm", Some(10), [0.0, -0.2, 0.0], None),
+        ("RightHand", Some(11), [0.0, -0.17, 0.02], end),
+        ("LeftUpLeg", Some(0), [0.12, -0.05, -0.05], None),
+        ("LeftFoot", Some(13), [0.0, -0.5, 0.0], end),
+        ("RightUpLeg", Some(0), [-0.12, -0.05, -0.05], None),
+        ("RightFoot", Some(15), [0.0, -0.5, 0.0], end),
+        ("Tail", Some(0), [0.0, 0.0, -0.5], Some([0.0, 0.1, -0.2])),
+    ];
+    let joints =
+        specs.iter().map(|(name, parent, offset, end)| joint(name, *parent, *offset, *end));
+    Arc::new(Skeleton::new(joints.collect()).unwrap())
+}
+
+#[test]
+fn a_quadruped_stands_on_all_four_feet() {
+    let rest = Motion::rest(quadruped(), 1.0 / 30.0, 30);
+    let motion = rest
+        .from_fn(30, |f, rotations, translations| {
+            rotations.fill(DQuat::IDENTITY);
+            translations[0] = DVec3::new(0.0, 0.58, 0.02 * f as f64);
+        })
+        .unwrap();
+    let features = encode(&motion, &EncodeConfig::default()).unwrap();
+    let meta = features.meta();
+    // Its head lies further ahead of its feet than above them.
+    assert_eq!(meta.body.up, UpAxis { axis: mosum_motion::Axis::Y, negative: false });
+    assert_eq!(meta.feet.method, FootMethod::Names);
+    let names: Vec<&str> =
+        meta.feet.joints.iter().map(|f| motion.skeleton().joint(f.joint).name.as_str()).collect();
+    for foot in ["LeftFoot", "RightFoot", "LeftHand", "RightHand"] {
+        assert!(names.contains(&foot), "{foot} is a foot: {names:?}");
+    }
+    let legs: std::collections::BTreeSet<usize> = meta.feet.joints.iter().map(|f| f.leg).collect();
+    assert_eq!(legs.len(), 4, "{names:?}");
+}
