@@ -259,7 +259,7 @@ pub(crate) struct PatchArgs {
     pub(crate) plain_init: bool,
     /// How much worse a source patch may be and still be taken to keep the motion advancing
     /// instead of freezing on one patch; 0 is GenMM's plain nearest patch.
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = mosum_synth::patch::PatchConfig::default().coherence)]
     pub(crate) coherence: f32,
     /// Noise of the noisy initializations, in standard deviations of each channel.
     #[arg(long, default_value_t = 2.0)]
