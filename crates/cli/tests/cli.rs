@@ -387,3 +387,73 @@ fn render_draws_gifs_and_contact_sheets_and_analyze_plots() {
         assert_eq!(mode & 0o777, 0o644, "outputs are ordinary files, not private temporaries");
     }
 }
+
+/// A nameless eight-legged crab (three joints a leg), Y up, about four times wider than tall,
+/// tapping its legs in two alternating groups (each leg lifts for a third of a 1 s cycle and
+/// stands still otherwise) while its body sways: 300 frames at 30 fps.
+fn crab_bvh() -> String {
+    let legs = 8;
+    let mut text = String::from("HIERARCHY\nROOT b\n{\n  OFFSET 0 0 0\n");
+    text.push_str("  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n");
+    for leg in 0..legs {
+        let angle = std::f64::consts::TAU * (leg as f64 + 0.5) / legs as f64;
+        let (x, z) = (angle.cos(), angle.sin());
+        let channels = "CHANNELS 3 Zrotation Xrotation Yrotation";
+        text.push_str(&format!(
+            "  JOINT s{leg}a\n  {{\n    OFFSET {:.3} 0 {:.3}\n",
+            8.0 * x,
+            8.0 * z
+        ));
+        text.push_str(&format!("    {channels}\n    JOINT s{leg}b\n    {{\n"));
+        text.push_str(&format!(
+            "      OFFSET {:.3} 6 {:.3}\n      {channels}\n",
+            14.0 * x,
+            14.0 * z
+        ));
+        text.push_str(&format!("      JOINT s{leg}c\n      {{\n"));
+        text.push_str(&format!(
+            "        OFFSET {:.3} -16 {:.3}\n        {channels}\n",
+            10.0 * x,
+            10.0 * z
+        ));
+        text.push_str("        End Site\n        {\n          OFFSET 0 -1 0\n        }\n");
+        text.push_str("      }\n    }\n  }\n");
+    }
+    text.push_str("}\nMOTION\nFrames: 300\nFrame Time: 0.0333333\n");
+    for f in 0..300 {
+        let t = f as f64 / 30.0;
+        let sway = 2.0 * (std::f64::consts::TAU * t / 3.0).sin();
+        let mut row =
+            vec![sway, 11.0, 0.0, 0.0, 0.0, 3.0 * (std::f64::consts::TAU * t / 4.0).sin()];
+        for leg in 0..legs {
+            let phase = (t + if leg % 2 == 0 { 0.0 } else { 0.5 }).fract();
+            let lift =
+                if phase < 1.0 / 3.0 { (std::f64::consts::PI * 3.0 * phase).sin() } else { 0.0 };
+            row.extend([0.0, 0.0, 0.0, 0.0, -25.0 * lift, 0.0, 0.0, 25.0 * lift, 0.0]);
+        }
+        let line: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
+        text.push_str(&line.join(" "));
+        text.push('\n');
+    }
+    text
+}
+
+#[test]
+fn a_crab_stands_on_its_eight_legs_and_retimes() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("crab.bvh"), crab_bvh()).unwrap();
+    let out = mosum(&["info", "crab.bvh"], dir.path());
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let info = stdout(&out);
+    assert!(info.contains("+Y"), "{info}");
+    assert!(info.contains("8 (found by geometry)"), "{info}");
+    for method in ["content", "patch"] {
+        for (scale, frames) in [("0.5", 150), ("2", 600)] {
+            let name = format!("crab-{method}-{scale}.bvh");
+            let args = ["fit", "crab.bvh", "--scale", scale, "--method", method, "-o", &name];
+            let out = mosum(&args, dir.path());
+            assert_eq!(code(&out), 0, "{method} {scale}: {}", stderr(&out));
+            assert_eq!(common::frames(&dir.path().join(&name)), frames, "{method} {scale}");
+        }
+    }
+}

@@ -18,11 +18,14 @@
 //!   Song et al. 2021) update `x_{t-1} = (1 - m') x0 + m' b + sigma m' eps_hat` with
 //!   `eps_hat` the noise implied by the prediction, plus `eta` of fresh noise. With
 //!   [`SampleInit::Noise`] every level starts at step `T` (SinDDM's generation). With
-//!   [`SampleInit::Source`] the coarsest level is the input at that level, rearranged to the
-//!   new length at its own speed ([`crate::arrange`]), noised to step `source_start * T` and
-//!   denoised (SDEdit, Meng et al., ICLR 2022), and each finer level starts at step
-//!   `fine_start * T` from the level below: a few small steps that restore detail and smooth
-//!   the seams without inventing new motion.
+//!   [`SampleInit::Source`] (retiming, the default) sampling starts at the level
+//!   `source_depth` below the finest (by default the finest, at full rate): the input at that
+//!   level, rearranged to the new length at its own speed ([`crate::arrange`]), noised as
+//!   training noises that level to step `source_start * T` and denoised (SDEdit, Meng et al.,
+//!   ICLR 2022), which smooths the seams of the rearrangement; each finer level, if any, starts
+//!   at step `fine_start * T` from the level below. Started at coarser levels, the narrow
+//!   denoiser has to restore the fine detail and invents it (see
+//!   [`SinddmConfig::source_depth`]).
 //!
 //! Training draws a level and a step per window, on random windows of `crop_frames` frames.
 
@@ -73,6 +76,14 @@ pub struct SinddmConfig {
     /// The same at the finer levels, each from the level below resized (1: from the full noise
     /// of the forward process, as SinDDM samples).
     pub fine_start: f32,
+    /// How many levels below the finest sampling from [`SampleInit::Source`] takes the
+    /// rearranged input (0: the finest, at full rate; `levels - 1`: the coarsest); the levels
+    /// below it are not sampled. *Measured here* (ballet's first 20 s, 2x, local diversity of
+    /// the polished result; `patch` 0.0062): depth 5 (the coarsest, the earlier default) 0.0157,
+    /// 4 0.0150, 3 0.0149, 2 0.0134, 1 0.0136, 0 0.0100 (raw 0.0110; at 0.5x 0.0071 against
+    /// 0.0076). From coarser levels the narrow denoiser invents fine detail that the clip does
+    /// not have.
+    pub source_depth: usize,
     /// Training steps.
     pub steps: usize,
     /// Frames of each training window.
@@ -96,6 +107,7 @@ impl Default for SinddmConfig {
             eta: 0.0,
             source_start: 0.15,
             fine_start: 0.1,
+            source_depth: 0,
             steps: 10000,
             crop_frames: 96,
             batch: 8,
@@ -273,7 +285,13 @@ impl Trained {
         let config = &self.config;
         let total = config.diffusion_steps;
         let mut current: Option<Tensor<3>> = None;
-        for (level, &len) in lengths.iter().enumerate() {
+        let first = match init {
+            SampleInit::Source => {
+                lengths.len().saturating_sub(1).saturating_sub(config.source_depth)
+            }
+            SampleInit::Noise => 0,
+        };
+        for (level, &len) in lengths.iter().enumerate().skip(first) {
             let sigma = config.sigma(level);
             let (base, start) = match (&current, init) {
                 (Some(previous), SampleInit::Source) => {
@@ -286,26 +304,31 @@ impl Trained {
                 (None, SampleInit::Source) => {
                     let start =
                         ((config.source_start * total as f32).round() as usize).clamp(1, total);
-                    // The input at the coarsest level, rearranged at its own speed.
+                    // The input at the first sampled level, rearranged at its own speed.
                     let floor = MIN_FRAMES.min(frames.max(1));
-                    let coarse_len = scaled_lengths(&self.state.lengths, frames_in, floor)[0];
-                    let coarse = resize_time(x.clone(), coarse_len);
-                    (warp_time(coarse.clone(), &best_map(&coarse, len)?), start)
+                    let level_len = scaled_lengths(&self.state.lengths, frames_in, floor)[level];
+                    let at_level = resize_time(x.clone(), level_len);
+                    (warp_time(at_level.clone(), &best_map(&at_level, len)?), start)
                 }
             };
-            // At the coarsest level from the input, the base is the signal itself (SDEdit-like):
-            // it is mixed with zero, not with a blur.
-            let coarse_source = current.is_none() && init == SampleInit::Source;
-            let mix = |m: f32| if coarse_source { 0.0 } else { m };
+            // At the first level from the input, the base is the signal itself (SDEdit-like),
+            // noised as training noised that level: mixed with its blur (the level below,
+            // resized up), or with zero at the coarsest level.
+            let from_source = current.is_none() && init == SampleInit::Source;
             let m_start = start as f32 / total as f32;
-            let mut y = if coarse_source {
+            let base_for_mix = match (from_source, level) {
+                (true, 0) => Tensor::zeros([1, channels, len], &device),
+                (true, _) => resize_time(resize_time(base.clone(), lengths[level - 1]), len),
+                (false, _) => base.clone(),
+            };
+            let mut y = if from_source {
                 base.clone() * (1.0 - m_start)
+                    + base_for_mix.clone() * m_start
                     + noise(rng, [1, channels, len], &device) * (sigma * m_start)
             } else {
                 base.clone() + noise(rng, [1, channels, len], &device) * (sigma * m_start)
             };
-            let base_for_mix =
-                if coarse_source { Tensor::zeros([1, channels, len], &device) } else { base };
+            let mix = |m: f32| m;
             for t in (1..=start).rev() {
                 let m = t as f32 / total as f32;
                 let predicted = self.denoiser.forward(y.clone(), &[t as f32], &[level as f32]);

@@ -48,7 +48,7 @@ pub(crate) fn training_features(motion: &Motion) -> Result<FeatureMatrix> {
 pub(crate) fn read_model(path: &Path) -> Result<NeuralModel> {
     let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     NeuralModel::from_bytes(&bytes)
-        .with_context(|| format!("{}: not a valid model file", path.display()))
+        .with_context(|| format!("{}: cannot load the model", path.display()))
 }
 
 /// The loss curves of a training report as a PNG.
