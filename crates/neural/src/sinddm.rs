@@ -70,8 +70,12 @@ pub struct SinddmConfig {
     pub fine_noise: f32,
     /// Share of fresh noise in each sampling update (0: deterministic).
     pub eta: f32,
-    /// Where sampling from [`SampleInit::Source`] starts at the coarsest level, as a share of
-    /// the steps (1: from pure noise around the resized input).
+    /// Where sampling from [`SampleInit::Source`] starts at its first level, as a share of the
+    /// steps (1: from pure noise around the rearranged input). *Measured here* (ballet's first
+    /// 20 s, sampled at full rate; local diversity polished / raw, and the share of distinctive
+    /// windows the raw result leaves intact): at 2x, 0.15 gave 0.0100 / 0.0113 and 0.96, 0.3
+    /// gives 0.0103 / 0.0118 and 0.61 (the denoiser reworks more of the rearrangement), 0.5 gave
+    /// 0.0105 / 0.0122; at 0.5x, 0.15 gave 0.0071 polished, 0.3 gives 0.0065 / 0.0084.
     pub source_start: f32,
     /// The same at the finer levels, each from the level below resized (1: from the full noise
     /// of the forward process, as SinDDM samples).
@@ -105,7 +109,7 @@ impl Default for SinddmConfig {
             coarse_noise: 1.0,
             fine_noise: 0.5,
             eta: 0.0,
-            source_start: 0.15,
+            source_start: 0.3,
             fine_start: 0.1,
             source_depth: 0,
             steps: 10000,
