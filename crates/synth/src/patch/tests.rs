@@ -267,9 +267,10 @@ fn coherence_keeps_large_expansions_moving() {
     let data = segments(6, 50, 20);
     let plain = PatchConfig { coherence: 0.0, ..PatchConfig::default() };
     let coherent = PatchConfig::default();
-    // *Measured here*: x2 0.013 coherent vs 0.050 plain; at x4 coherence does not help on this
-    // data (0.127 vs 0.024), though on real clips it raised the joint speed of 2x and 4x
-    // expansions (see `PatchConfig::coherence`).
+    // *Measured here*: x2 0.050 plain, and with coherence 0.5 / 1 / 1.5 / 2 / 2.5 / 3: 0.012 /
+    // 0.008 / 0.053 / 0.010 / 0.047 / 0.013 (the matching flips between arrangements; 1 is the
+    // default); at x4 coherence 3 did not help on this data (0.127 vs 0.024), though on real
+    // clips it raised the joint speed of 2x and 4x expansions (see `PatchConfig::coherence`).
     let frozen = still_share(run(&data, 20, 600, &plain, 0).source_times.times());
     let moving = still_share(run(&data, 20, 600, &coherent, 0).source_times.times());
     assert!(moving < 0.5 * frozen, "x2: coherent {moving:.3} vs plain {frozen:.3}");
