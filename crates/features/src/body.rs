@@ -249,18 +249,20 @@ fn detect_up(skeleton: &Skeleton, world: &WorldPositions, frames: &[usize]) -> U
         return up;
     }
     // No names to go by: the larger extent of Y and Z, pointing the usual (positive) way.
-    let mut extent = DVec3::ZERO;
-    for &frame in frames {
-        let root = world.at(frame, 0);
-        let (mut low, mut high) = (root, root);
-        for &p in world.frame(frame).iter().chain(world.frame_tips(frame)) {
-            low = low.min(p);
-            high = high.max(p);
-        }
-        extent += high - low;
-    }
+    let extent: DVec3 = frames.iter().map(|&frame| frame_extent(world, frame)).sum();
     let axis = if extent.z > extent.y { Axis::Z } else { Axis::Y };
     UpAxis { axis, negative: false }
+}
+
+/// Size of the box around every joint and tip of `frame` (and the root), per axis.
+fn frame_extent(world: &WorldPositions, frame: usize) -> DVec3 {
+    let root = world.at(frame, 0);
+    let (mut low, mut high) = (root, root);
+    for &p in world.frame(frame).iter().chain(world.frame_tips(frame)) {
+        low = low.min(p);
+        high = high.max(p);
+    }
+    high - low
 }
 
 /// Share of its extent along an axis that the leaf tips must hang below the root, on average,
@@ -280,12 +282,7 @@ fn hanging_axis(skeleton: &Skeleton, world: &WorldPositions, frames: &[usize]) -
     let (mut drop, mut extent) = (DVec3::ZERO, DVec3::ZERO);
     for &frame in frames {
         let root = world.at(frame, 0);
-        let (mut low, mut high) = (root, root);
-        for &p in world.frame(frame).iter().chain(world.frame_tips(frame)) {
-            low = low.min(p);
-            high = high.max(p);
-        }
-        extent += high - low;
+        extent += frame_extent(world, frame);
         let tips = world.frame_tips(frame);
         drop += leaves.iter().map(|&j| root - tips[j]).sum::<DVec3>() / leaves.len() as f64;
     }
