@@ -105,11 +105,30 @@ pub(crate) fn build(
         let (frames, start_time, piece_speed) = if !stretched(&part) {
             (part.source.len(), part.source.start as f64, 1.0)
         } else {
+            // The part's share of the common samples, from the grid over all common parts (so
+            // the counts add up to the target), spread over the part itself when that keeps
+            // its speed within the slack: its first sample is its first frame and its last
+            // lies one step before its end, so that the motion runs on across an uncut
+            // boundary with a protected piece. On the grid's own phase a part can start most
+            // of a frame late: a step up to twice the source's at such a boundary (a crab's
+            // 0.5x summary: largest joint step 1.26x the source's). A short part whose own
+            // speed would leave the slack plays at the common speed, from its first frame
+            // when it runs on from the piece before, else on the grid's phase.
             let len = part.source.len() as u128;
             let (k0, k1) = (first_sample(offset), first_sample(offset + len));
             let phase = (k0 * c - offset * m) as f64 / m as f64;
             offset += len;
-            ((k1 - k0) as usize, part.source.start as f64 + phase, speed)
+            let frames = (k1 - k0) as usize;
+            let own = if frames > 0 { len as f64 / frames as f64 } else { speed };
+            let runs_on = pending_cut.is_none()
+                && pieces.last().is_some_and(|p: &Piece| p.source.end == part.source.start);
+            if (own - 1.0).abs() <= config.max_speed_slack + 1e-9 {
+                (frames, part.source.start as f64, own)
+            } else if runs_on {
+                (frames, part.source.start as f64, speed)
+            } else {
+                (frames, part.source.start as f64 + phase, speed)
+            }
         };
         if frames == 0 {
             continue;

@@ -480,20 +480,23 @@ fn expansions_put_the_speed_slack_on_the_replays() {
         let (mut first, mut replays) = (Vec::new(), Vec::new());
         for piece in p.pieces.iter().filter(|p| !p.protected) {
             if piece.source.start >= reach {
-                first.push(piece.speed)
+                first.push((piece.speed, piece.frames))
             } else {
-                replays.push(piece.speed)
+                replays.push((piece.speed, piece.frames))
             }
             reach = reach.max(piece.source.end);
         }
         assert_eq!(p.source_frames, f.motion.num_frames());
-        if first.iter().all(|&s| s == 1.0) {
+        // A piece plays at the common speed up to the rounding of its own frame count.
+        let shares =
+            |&(s, frames): &(f64, usize)| (s - p.common_speed).abs() <= 1.0 / frames as f64 + 1e-9;
+        if first.iter().all(|&(s, _)| s == 1.0) {
             // Replays take the slack: all at the plan's common speed.
-            assert!(replays.iter().all(|&s| s == p.common_speed), "{target}: {replays:?}");
+            assert!(replays.iter().all(shares), "{target}: {replays:?}");
             replay_mode += usize::from(p.common_speed != 1.0);
         } else {
             // They could not (the slack would exceed its bound): every common piece shares it.
-            assert!(first.iter().chain(&replays).all(|&s| s == p.common_speed), "{target}");
+            assert!(first.iter().chain(&replays).all(shares), "{target}");
         }
     }
     assert!(replay_mode > 0, "no plan put its slack on the replays");
@@ -582,4 +585,28 @@ fn a_turned_replay_of_a_walk_out_and_back_leaves_the_floor_range() {
     // Locomotion (no floor range) is never charged.
     context.floor = None;
     assert_eq!(context.excursion(10, 90, 10..50), 0.0);
+}
+
+#[test]
+fn uncut_boundaries_step_no_further_than_the_slack() {
+    // Where one piece runs on from the one before (no cut between them), the source time
+    // advances by at most the slack's speed across the boundary, as within a piece.
+    let f = fixture();
+    let s = f.motion.num_frames();
+    let mut boundaries = 0;
+    for factor in [0.3, 0.45, 0.6, 0.75, 0.9, 1.2, 1.7, 2.5] {
+        let p = plan_to((s as f64 * factor).round() as usize);
+        let times = p.time_map().times().to_vec();
+        for pair in p.pieces.windows(2) {
+            let (a, b) = (&pair[0], &pair[1]);
+            let cut = p.cuts.iter().any(|c| c.output_frame == b.output_start);
+            if cut || a.source.end != b.source.start {
+                continue;
+            }
+            boundaries += 1;
+            let step = times[b.output_start] - times[b.output_start - 1];
+            assert!(step <= 1.05 + 1e-9, "factor {factor}: step {step} into {b:?}");
+        }
+    }
+    assert!(boundaries > 0, "no uncut boundary was tested");
 }
