@@ -99,7 +99,7 @@ pub struct PatchConfig {
     /// expansion from the planned initialization over the source's, at 0 / 1 / 1.5 / 3):
     /// cmu_05_20_daz 0.88 / 0.97 / 0.97 / 0.98, cmu_martial_04 0.90 / 1.00 / 1.01 / 1.01,
     /// pirouette 0.95 / 1.05 / 1.07 / 1.13, cmu_salsa_10 0.93 / 0.95 / 0.94 / 0.95, ballet
-    /// 0.98 / 0.98 / 0.97 / 1.00; at 1 all 18 body clips of the test data lie within 0.95-1.05.
+    /// 0.98 / 0.98 / 0.97 / 1.00; at 1 all 18 body clips of the test data lie within 0.95-1.06.
     /// The share of the source's 1 s windows shown moves erratically with it (daz 0.80 / 0.76 /
     /// 0.93 / 0.91, 0.72 at 2), as does the freezing of a synthetic 2x (see the patch tests: 1.5
     /// and 2.5 froze there). (From the plain resample, before plans, 0 -> 3 had raised daz 0.78
