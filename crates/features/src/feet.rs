@@ -1,5 +1,6 @@
-//! Foot joints: found by name (foot, toe, ankle, heel, and paw or hoof for animal rigs), else by geometry (the lowest leaf
-//! chains), grouped into legs with a left/right side where the names tell.
+//! Foot joints: found by name (foot, toe, ankle, heel; paw or hoof for animal rigs) with any
+//! other limb that stands on the floor, else by geometry (the lowest leaf chains), grouped into
+//! legs with a left/right side where the names tell.
 
 use mosum_motion::{Motion, Skeleton};
 use serde::{Deserialize, Serialize};
@@ -192,19 +193,12 @@ fn ankle_and_toe(skeleton: &Skeleton, leg: &[usize], heights: &[f64]) -> Vec<usi
 
 /// The lowest leaves (away from arms and head) of at least two separate chains.
 fn by_geometry(skeleton: &Skeleton, heights: &[f64], body_height: f64) -> Vec<Vec<usize>> {
-    let candidates =
-        floor_leaves(skeleton, heights, body_height, |j| !chain_is_not_leg(skeleton, j));
-    let legs = group_legs(skeleton, &candidates);
-    if legs.len() < 2 {
-        return Vec::new();
-    }
-    let lca = lowest_common_ancestor(skeleton, &candidates);
-    floor_chains(skeleton, heights, body_height, legs, lca)
+    floor_legs(skeleton, heights, body_height, |j| !chain_is_not_leg(skeleton, j), 2)
 }
 
-/// Limbs that the names did not call feet but that stand on the floor all the same (leaves as
-/// [`floor_leaves`] finds them), outside the legs `found` by name: the front legs of a
-/// quadruped rig named as arms and hands, or the hands of a crawl.
+/// Limbs that the names did not call feet but that stand on the floor all the same (as
+/// [`floor_legs`] finds them), outside the legs `found` by name: the front legs of a quadruped
+/// rig named as arms and hands, or the hands of a crawl.
 fn floor_limbs(
     skeleton: &Skeleton,
     heights: &[f64],
@@ -217,45 +211,36 @@ fn floor_limbs(
             .flatten()
             .any(|&f| f == j || is_ancestor(skeleton, j, f) || is_ancestor(skeleton, f, j))
     };
-    let candidates = floor_leaves(skeleton, heights, body_height, |j| !taken(j));
-    if candidates.is_empty() {
-        return Vec::new();
-    }
-    let legs = group_legs(skeleton, &candidates);
-    let lca = lowest_common_ancestor(skeleton, &candidates);
-    floor_chains(skeleton, heights, body_height, legs, lca)
+    floor_legs(skeleton, heights, body_height, |j| !taken(j), 1)
 }
 
-/// Leaf joints (not the root) that `keep` accepts whose mean height lies within
-/// [`FLOOR_SHARE`] body heights of the lowest joint's and [`BELOW_ROOT_SHARE`] below the root.
-fn floor_leaves(
+/// Legs standing on the floor, at least `min_legs` of them (else none): the leaf joints (not
+/// the root) that `keep` accepts whose mean height lies within [`FLOOR_SHARE`] body heights of
+/// the lowest joint's and [`BELOW_ROOT_SHARE`] below the root, grouped by chain; each leg is its
+/// lowest leaf, after the leaf's parent when that is near the floor too (and neither the root
+/// nor the joint where the legs meet).
+fn floor_legs(
     skeleton: &Skeleton,
     heights: &[f64],
     body_height: f64,
     keep: impl Fn(usize) -> bool,
-) -> Vec<usize> {
-    let floor = heights.iter().copied().fold(f64::INFINITY, f64::min);
-    (1..skeleton.num_joints())
-        .filter(|&j| {
-            skeleton.is_leaf(j)
-                && heights[j] - floor < FLOOR_SHARE * body_height
-                && heights[j] < heights[0] - BELOW_ROOT_SHARE * body_height
-                && keep(j)
-        })
-        .collect()
-}
-
-/// The foot joints of each leg of floor leaves: its lowest leaf, after the leaf's parent when
-/// that is near the floor too (and neither the root nor `lca`, where the legs meet).
-fn floor_chains(
-    skeleton: &Skeleton,
-    heights: &[f64],
-    body_height: f64,
-    legs: Vec<Vec<usize>>,
-    lca: Option<usize>,
+    min_legs: usize,
 ) -> Vec<Vec<usize>> {
     let floor = heights.iter().copied().fold(f64::INFINITY, f64::min);
     let near_floor = |j: usize| heights[j] - floor < FLOOR_SHARE * body_height;
+    let candidates: Vec<usize> = (1..skeleton.num_joints())
+        .filter(|&j| {
+            skeleton.is_leaf(j)
+                && near_floor(j)
+                && heights[j] < heights[0] - BELOW_ROOT_SHARE * body_height
+                && keep(j)
+        })
+        .collect();
+    let legs = group_legs(skeleton, &candidates);
+    if legs.len() < min_legs.max(1) {
+        return Vec::new();
+    }
+    let lca = lowest_common_ancestor(skeleton, &candidates);
     legs.into_iter()
         .filter_map(|leg| leg.into_iter().min_by(|&a, &b| heights[a].total_cmp(&heights[b])))
         .map(|leaf| match skeleton.parent(leaf) {

@@ -84,8 +84,8 @@ pub struct SinddmConfig {
     /// rearranged input (0: the finest, at full rate; `levels - 1`: the coarsest); the levels
     /// below it are not sampled. *Measured here* (ballet's first 20 s, 2x, local diversity of
     /// the polished result; `patch` 0.0062): depth 5 (the coarsest, the earlier default) 0.0157,
-    /// 4 0.0150, 3 0.0149, 2 0.0134, 1 0.0136, 0 0.0100 (raw 0.0110; at 0.5x 0.0071 against
-    /// 0.0076). From coarser levels the narrow denoiser invents fine detail that the clip does
+    /// 4 0.0150, 3 0.0149, 2 0.0134, 1 0.0136, 0 0.0100 (raw 0.0113; at 0.5x 0.0071 against
+    /// 0.0076), all with `source_start` 0.15. From coarser levels the narrow denoiser invents fine detail that the clip does
     /// not have.
     pub source_depth: usize,
     /// Training steps.
@@ -332,7 +332,6 @@ impl Trained {
             } else {
                 base.clone() + noise(rng, [1, channels, len], &device) * (sigma * m_start)
             };
-            let mix = |m: f32| m;
             for t in (1..=start).rev() {
                 let m = t as f32 / total as f32;
                 let predicted = self.denoiser.forward(y.clone(), &[t as f32], &[level as f32]);
@@ -341,13 +340,13 @@ impl Trained {
                     break;
                 }
                 let m_next = (t - 1) as f32 / total as f32;
-                let mean_now = predicted.clone() * (1.0 - m) + base_for_mix.clone() * mix(m);
+                let mean_now = predicted.clone() * (1.0 - m) + base_for_mix.clone() * m;
                 let eps = (y - mean_now) / (sigma * m);
                 let fresh = noise(rng, [1, channels, len], &device);
                 let eta = config.eta;
                 let eps = eps * (1.0 - eta * eta).sqrt() + fresh * eta;
                 y = predicted * (1.0 - m_next)
-                    + base_for_mix.clone() * mix(m_next)
+                    + base_for_mix.clone() * m_next
                     + eps * (sigma * m_next);
             }
             current = Some(y);

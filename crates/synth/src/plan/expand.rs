@@ -110,24 +110,19 @@ fn choose_loops(
     for f in 0..context.num_frames {
         blocked[f + 1] = blocked[f] + usize::from(protected[f] || forbidden[f]);
     }
-    let mut all: Vec<Loop> = costs
-        .candidates()
-        .iter()
-        .filter(|c| c.to - c.from >= context.frames.min_run && blocked[c.to] == blocked[c.from])
-        .map(|c| Loop {
-            range: c.from..c.to,
-            cost: w.transition * costs.normalized(c.cost)
-                + w.seam
-                + w.stage * context.stage_distance(c.to, c.from)
-                + w.excursion * context.excursion(c.from, c.to, c.from..c.to),
-        })
-        .collect();
-    let cost_of = |range: &Range<usize>| {
-        w.transition * costs.normalized(context.cut_cost(range.start, range.end))
+    // One replay of `range`, whose cut (from its end back to its start) costs `cut`.
+    let cost_of = |range: &Range<usize>, cut: f32| {
+        w.transition * costs.normalized(cut)
             + w.seam
             + w.stage * context.stage_distance(range.end, range.start)
             + w.excursion * context.excursion(range.start, range.end, range.clone())
     };
+    let mut all: Vec<Loop> = costs
+        .candidates()
+        .iter()
+        .filter(|c| c.to - c.from >= context.frames.min_run && blocked[c.to] == blocked[c.from])
+        .map(|c| Loop { range: c.from..c.to, cost: cost_of(&(c.from..c.to), c.cost) })
+        .collect();
     // Stretches without a good cut point get their cheapest loop: any loop when the clip has
     // no other, else only one within FALLBACK_MAX_NORMALIZED of the threshold.
     let none_yet = all.is_empty();
@@ -136,9 +131,9 @@ fn choose_loops(
             continue;
         }
         let Some(range) = cheapest_loop(context, &stretch) else { continue };
-        let normalized = costs.normalized(context.cut_cost(range.start, range.end));
-        if none_yet || normalized <= FALLBACK_MAX_NORMALIZED {
-            all.push(Loop { cost: cost_of(&range), range });
+        let cut = context.cut_cost(range.start, range.end);
+        if none_yet || costs.normalized(cut) <= FALLBACK_MAX_NORMALIZED {
+            all.push(Loop { cost: cost_of(&range, cut), range });
         }
     }
     // Weighted interval scheduling: the disjoint set of largest total len / (1 + cost), so the
