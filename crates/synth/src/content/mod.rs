@@ -72,6 +72,12 @@ pub struct ContentConfig {
     pub plan: PlanConfig,
     /// The polish around seams.
     pub polish: PolishConfig,
+    /// A plan whose played frames' mean joint speed lies further than this share from the
+    /// source's is planned again with less protection: the unique segments outside the
+    /// distinctive windows, then the spans between windows, are given up while that brings the
+    /// played speed nearer 1 and keeps every distinctive window whole (see [`retime_content`]);
+    /// 0 never gives protection up for speed.
+    pub speed_goal: f64,
     /// User `--keep` ranges, in input frames or seconds: played, never cut.
     pub keep: Vec<UserRange>,
     /// User `--drop` ranges, in input frames or seconds: never played.
@@ -94,6 +100,7 @@ impl Default for ContentConfig {
             distinctive: DistinctiveConfig::default(),
             plan: PlanConfig::default(),
             polish: PolishConfig::default(),
+            speed_goal: SPEED_GOAL,
             keep: Vec::new(),
             drop: Vec::new(),
         }
@@ -153,6 +160,18 @@ type PlanRank = (bool, usize, (usize, usize));
 /// alone. *Measured here*: pirouette at 0.5x, one such plan kept 17 of 24 windows instead of 14
 /// but played at 1.38 instead of 0.85, and its feet slid 1.34 times the clip's.
 const SPEED_RANK_MARGIN: f64 = 0.1;
+
+/// Default [`ContentConfig::speed_goal`]. *Measured here* (`mosum eval`, joint speed over the
+/// source's, before -> after): at 2x cmu_martial_04 0.56 -> 0.68, test_mocapbank 0.62 -> 0.68,
+/// Boxing_Toes 1.07 -> 1.01; at 0.5x cmu_05_20_daz 1.62 -> 1.53 (distinctive windows intact
+/// 1.00 -> 0.98), Boxing_Toes 0.87 -> 0.97, test_mocapbank 1.74 -> 1.65; no other clip of the
+/// test data moved by more than 0.03. Where the distinctive windows themselves cover half the
+/// clip (ballet: 554 of 1,057 frames) nothing is left to give up.
+pub const SPEED_GOAL: f64 = 0.05;
+
+/// Least improvement of the played speed (distance from 1) for which a plan with less
+/// protection replaces one with more.
+const SPEED_STEP: f64 = 0.02;
 
 /// How many of `windows` (frames of a `frames`-frame source) `plan` plays whole: every frame of
 /// the window, in order, on consecutive output frames outside the blends of its seams (a cut
@@ -474,10 +493,59 @@ pub(crate) fn retime_content(
             reasons.push(failure);
         }
     }
-    let failures = reasons;
-    let Some((plan, protected, _)) = best else {
+    let mut failures = reasons;
+    let Some((mut plan, mut protected, _)) = best else {
         return Err(RetimeError::NoPlan(failures.join("; ")));
     };
+    // Speed: protection that fills the target with the clip's liveliest stretch (or leaves only
+    // calm material to repeat) plays it faster or slower on average than the source. Give up
+    // the protection outside the distinctive windows, step by step, while that brings the played
+    // speed nearer 1 and keeps every distinctive window whole that was.
+    let protected_all = protected.clone();
+    if config.speed_goal > 0.0 && (plan.played_speed - 1.0).abs() > config.speed_goal && !large {
+        let windows_only = protect::windows_only(&windows, frames);
+        let chunked_windows_only = protect::chunked_windows_only(&windows, frames, fps);
+        let whole = windows_played_whole(&plan, &windows, frames);
+        let before = plan.played_speed;
+        let tiers = [
+            &protected_all,
+            &unique_only,
+            &chunked_unique_only,
+            &windows_only,
+            &chunked_windows_only,
+        ];
+        let tries = tiers.iter().flat_map(|&ranges| [(ranges, &config.plan), (ranges, &loose)]);
+        for (ranges, plan_config) in tries {
+            if ranges.is_empty() || (*ranges == protected && plan_config == &config.plan) {
+                continue;
+            }
+            let tried =
+                match plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config) {
+                    Ok(tried) => tried,
+                    Err(
+                        plan::PlanError::Infeasible { .. }
+                        | plan::PlanError::TooShort { .. }
+                        | plan::PlanError::TooLarge { .. },
+                    ) => continue,
+                    Err(error) => return Err(error.into()),
+                };
+            let nearer =
+                (tried.played_speed - 1.0).abs() + SPEED_STEP < (plan.played_speed - 1.0).abs();
+            if nearer && windows_played_whole(&tried, &windows, frames) >= whole {
+                plan = tried;
+                protected = ranges.clone();
+                if (plan.played_speed - 1.0).abs() <= config.speed_goal {
+                    break;
+                }
+            }
+        }
+        if plan.played_speed != before {
+            failures.push(format!(
+                "protection outside the distinctive windows given up: played speed {:.2} instead of {before:.2}",
+                plan.played_speed
+            ));
+        }
+    }
     let times = plan.time_map();
     if times.len() != target {
         return Err(RetimeError::Internal("the plan missed the target length"));

@@ -102,14 +102,7 @@ pub(super) fn protected_ranges(
     chunk: Option<usize>,
 ) -> Vec<ScoredRange> {
     let frames = timeline.num_frames;
-    let distinctive: Vec<ScoredRange> = windows
-        .iter()
-        .map(|w| ScoredRange {
-            range: w.start_frame.min(frames)..w.end_frame.min(frames),
-            score: DISTINCTIVE_PRIORITY + w.nearest_repeat.max(0.0),
-        })
-        .filter(|r| !r.range.is_empty())
-        .collect();
+    let distinctive = window_ranges(windows, frames);
     let mut top = distinctive.clone();
     let mut second = Vec::new();
     for segment in timeline.segments.iter().filter(|s| s.kind == SegmentLabel::Unique) {
@@ -139,6 +132,36 @@ pub(super) fn protected_ranges(
     }
     out.sort_by_key(|r| r.range.start);
     out
+}
+
+/// The distinctive `windows` alone (frames of a `frames`-frame motion), merged, scored like
+/// the top tier of [`protected_ranges`]: no unique segment and no span between windows.
+pub(super) fn windows_only(windows: &[SourceWindow], frames: usize) -> Vec<ScoredRange> {
+    merge(window_ranges(windows, frames))
+}
+
+/// [`windows_only`] in pieces of about one second (`fps` frames), as [`protected_ranges`] cuts
+/// its top tier for its chunked variant.
+pub(super) fn chunked_windows_only(
+    windows: &[SourceWindow],
+    frames: usize,
+    fps: f64,
+) -> Vec<ScoredRange> {
+    let ranges = window_ranges(windows, frames);
+    chunked(&merge(ranges.clone()), &ranges, fps.round() as usize)
+}
+
+/// Each distinctive window as a range scored [`DISTINCTIVE_PRIORITY`] plus its nearest-repeat
+/// distance.
+fn window_ranges(windows: &[SourceWindow], frames: usize) -> Vec<ScoredRange> {
+    windows
+        .iter()
+        .map(|w| ScoredRange {
+            range: w.start_frame.min(frames)..w.end_frame.min(frames),
+            score: DISTINCTIVE_PRIORITY + w.nearest_repeat.max(0.0),
+        })
+        .filter(|r| !r.range.is_empty())
+        .collect()
 }
 
 /// How [`windows_within`] chooses the windows to give up.

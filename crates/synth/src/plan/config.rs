@@ -88,11 +88,12 @@ pub struct PlanConfig {
     pub max_cost_frames: usize,
     /// Largest summary DP table (source frames x output frames) allowed.
     pub max_dp_cells: usize,
-    /// Expansions' speed balance (see `balance`): the replays are chosen so that the mean joint
-    /// speed of the frames played stays within this share of the source's (0.03: within 3 %)
-    /// where the loops allow; 0 turns the balance off. Summaries are not balanced: their
-    /// protected figures fill most of the target on real clips (no measured change), and each
-    /// balanced summary costs up to 15 tables (a 20,000-frame summary took 76 s).
+    /// Speed balance (see `balance`): the replays of an expansion, or the common frames a
+    /// summary plays, are chosen so that the mean joint speed of the frames played stays within
+    /// this share of the source's (0.03: within 3 %) where the cut points allow; 0 turns the
+    /// balance off. Summaries are balanced once their protection is settled and only when their
+    /// table has at most 4 M cells: each balanced summary costs up to 15 tables (a 20,000-frame
+    /// summary took 76 s).
     pub speed_tolerance: f64,
     /// Cost weights.
     pub weights: PlanWeights,

@@ -16,6 +16,7 @@
 
 use std::ops::Range;
 
+use super::balance;
 use super::config::PlanConfig;
 use super::segments::Protection;
 use super::{Context, PlanError};
@@ -37,6 +38,10 @@ const COMMON_RESERVE: f64 = 0.2;
 /// 2.5 times 1.1 times; at 2 times neither ballet nor dancing41-1 steps above the source's
 /// largest, while the render's own rate (1) cost dancing41-1 7% of its distinctive windows.
 const LANDING_MISMATCH_FACTOR: f64 = 2.0;
+
+/// Largest summary table (source frames x output frames) that the speed balance re-plans: it
+/// costs up to 15 tables (see `balance`).
+const BALANCE_MAX_CELLS: usize = 4_000_000;
 
 /// Dropped segments a span tries to restore, most unique first (each try is one table).
 const MAX_RESTORES_PER_SPAN: usize = 8;
@@ -90,7 +95,25 @@ pub(crate) fn summarize_dropping(
             None => protection.set_kept(index, false),
         }
     }
-    Ok(route)
+    if cells > BALANCE_MAX_CELLS || config.speed_tolerance <= 0.0 {
+        return Ok(route);
+    }
+    // The speed balance (see `balance`) on the common frames, with the protection now settled.
+    let (protected, forbidden) = (protection.protected_mask(), protection.forbidden_mask());
+    let base = config.weights.calm;
+    let solve = |lambda: f64| -> Result<Option<(Route, f64)>, PlanError> {
+        if lambda == base {
+            let energy = balance::played_energy(&context.energy, &route);
+            return Ok(Some((route.clone(), energy)));
+        }
+        let found =
+            summarize_at(context, &protected, &forbidden, target, Pins::default(), config, lambda)?;
+        Ok(found.map(|r| {
+            let energy = balance::played_energy(&context.energy, &r);
+            (r, energy)
+        }))
+    };
+    Ok(balance::balanced(base, config.speed_tolerance, solve)?.unwrap_or(route))
 }
 
 fn try_summary(
@@ -521,10 +544,24 @@ fn summarize(
     pins: Pins,
     config: &PlanConfig,
 ) -> Result<Option<Route>, PlanError> {
+    let calm = config.weights.calm;
+    summarize_at(context, protected, forbidden, target, pins, config, calm)
+}
+
+/// [`summarize`] with `calm` in place of the configured calm weight: each common frame played
+/// costs `calm` times its energy (the speed balance's `lambda`).
+fn summarize_at(
+    context: &Context,
+    protected: &[bool],
+    forbidden: &[bool],
+    target: usize,
+    pins: Pins,
+    config: &PlanConfig,
+    calm: f64,
+) -> Result<Option<Route>, PlanError> {
     let s = context.num_frames;
     let run = context.frames.min_run;
     let flag = |m: &[bool]| prefix(m.iter().map(|&x| f64::from(u8::from(x))));
-    let calm = config.weights.calm;
     let problem = Problem {
         context,
         config,

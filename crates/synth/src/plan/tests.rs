@@ -416,6 +416,39 @@ fn expansion_speed_balance_brings_the_played_speed_toward_the_source() {
 }
 
 #[test]
+fn summary_speed_balance_brings_the_played_speed_toward_the_source() {
+    let f = fixture();
+    let context = Context::new(&input(f, &[], &[]), &PlanConfig::default()).unwrap();
+    let energy = |tolerance: f64, target: usize| {
+        let config = PlanConfig { speed_tolerance: tolerance, ..PlanConfig::default() };
+        let plan = plan(&input(f, &[], &[]), target, &config).unwrap();
+        assert_eq!(plan.pieces.iter().map(|p| p.frames).sum::<usize>(), target);
+        assert!((plan.played_speed - 1.0 - played_energy(&plan, &context.energy)).abs() < 1e-9);
+        played_energy(&plan, &context.energy)
+    };
+    // Nothing protected: the summary picks what it cuts by transition cost and its small calm
+    // weight, which on the demo favours calm material; a tight balance must move the played mix
+    // toward the source's mean speed, and a plan already within the tolerance is left alone.
+    let frames = f.motion.num_frames();
+    let mut moved = 0;
+    for share in [0.3, 0.5, 0.7] {
+        let target = (frames as f64 * share) as usize;
+        let (off, default, tight) =
+            (energy(0.0, target), energy(0.03, target), energy(0.002, target));
+        if off.abs() <= 0.03 {
+            assert_eq!(default, off, "{share}: a plan within the tolerance is kept");
+        } else {
+            assert!(default.abs() <= off.abs(), "{share}: balanced {default}, unbalanced {off}");
+        }
+        if off.abs() > 0.01 {
+            assert!(tight.abs() < off.abs(), "{share}: balanced {tight}, unbalanced {off}");
+            moved += 1;
+        }
+    }
+    assert!(moved > 0, "the demo's unbalanced summaries are never already balanced");
+}
+
+#[test]
 fn cuts_into_protected_pieces_blend_before_them_and_leave_them_exact() {
     let f = fixture();
     let config = PlanConfig::default();
