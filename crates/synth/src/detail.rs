@@ -178,7 +178,16 @@ pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f6
         sample(internal, source, &mut u_rot, &mut u_tr);
         let heading = output.rotation(frame, 0) * u_rot[0].inverse();
         for joint in 0..joints {
-            let residual = m_rot[joint] * u_rot[joint].inverse();
+            let mut residual = m_rot[joint] * u_rot[joint].inverse();
+            if joint == 0 {
+                // The root's residual is a world-frame rotation of the source; the output shows
+                // the source turned by `heading`, so the residual turns with it: the output root
+                // `heading * u` becomes `heading * m`. Unturned, the residual of a jittery root
+                // (a 120 fps capture's) composed with the turn into a jitter up to twice the
+                // source's (*measured here*: cmu/01_03 at 0.5x played at 1.37x the source's joint
+                // speed at 120 fps).
+                residual = heading * residual * heading.inverse();
+            }
             let residual = DQuat::IDENTITY.slerp(residual, w);
             let current = output.rotation(frame, joint);
             output.set_rotation(frame, joint, residual * current);
@@ -257,6 +266,47 @@ mod tests {
         // At the jump (output frame 396 = synthesized 99 -> 100): no detail, not faithful.
         assert!(!restored.faithful[397]);
         assert!(restored.faithful.iter().filter(|&&f| f).count() > 500);
+    }
+
+    #[test]
+    fn a_turned_copy_comes_back_turned_with_its_detail() {
+        let input = wobbly_120();
+        // A root that wobbles about a horizontal axis at 120 fps, as a jittery capture's does.
+        let mut input = input;
+        for frame in 0..input.num_frames() {
+            let wobble = DQuat::from_rotation_z(0.04 * (frame as f64 * 2.3).sin());
+            input.set_rotation(frame, 0, wobble * input.rotation(frame, 0));
+        }
+        let internal = resample_to_frame_time(&input, 1.0 / 30.0).unwrap();
+        let times: Vec<f64> = (100..200).map(f64::from).collect();
+        let mut synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
+        // The piece is placed turned by 90 degrees about up.
+        let turn = DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
+        for k in 0..synthesized.num_frames() {
+            synthesized.set_rotation(k, 0, turn * synthesized.rotation(k, 0));
+        }
+        let out_len = 4 * times.len() - 3;
+        let out_times: Vec<f64> = (0..out_len).map(|j| j as f64 / 4.0).collect();
+        let mut output = apply_to_motion(&TimeMap::new(out_times.clone()), &synthesized)
+            .unwrap()
+            .with_frame_time(input.frame_time_secs())
+            .unwrap();
+        let sources = Sources {
+            input: &input,
+            internal: &internal,
+            stride: 4.0,
+            synthesized: &synthesized,
+            synthesized_times: &times,
+            up: DVec3::Y,
+        };
+        let restored = restore(&mut output, sources, &out_times);
+        for j in [40usize, 101, 202, 303] {
+            let source = 400 + j;
+            assert!(restored.faithful[j], "frame {j}");
+            let want = turn * input.rotation(source, 0);
+            let angle = output.rotation(j, 0).angle_between(want);
+            assert!(angle < 1e-6, "frame {j}: root {angle} rad from the turned source");
+        }
     }
 
     #[test]

@@ -7,7 +7,8 @@
 //! - [`timemap`]: results that are a map from output frames to (fractional) source times;
 //! - [`patch`]: patch-based synthesis (GenMM), multi-scale match-and-blend;
 //! - [`resample`]: the frame removal / duplication baseline;
-//! - [`seam`]: the seam-carving baseline along time.
+//! - [`seam`]: the seam-carving baseline along time;
+//! - [`speed_check`]: the patch method's check that its result keeps the source's joint speed.
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
@@ -21,6 +22,7 @@ pub mod plan;
 pub mod resample;
 mod runs;
 pub mod seam;
+pub mod speed_check;
 pub mod target;
 pub mod timemap;
 

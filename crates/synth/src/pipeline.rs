@@ -25,6 +25,7 @@ use crate::patch::{self, PatchConfig, PatchError, PatchStats};
 use crate::plan::{self, PlanConfig, PlanError, PlanInput};
 use crate::resample;
 use crate::seam::{self, SeamConfig};
+use crate::speed_check::{self, Alternative, SpeedCheck, SpeedMeter};
 use crate::target::{TargetError, TargetLength};
 use crate::timemap::{TimeMap, apply_to_motion};
 
@@ -134,6 +135,7 @@ pub enum RetimeError {
     /// An impossible shape (a bug, reported rather than panicking).
     #[error("internal error: {0}")]
     Internal(&'static str),
+
     /// A synthesizing method from another crate ([`retime_external`]) failed.
     #[error("{method}")]
     External {
@@ -184,6 +186,8 @@ pub struct Retimed {
     pub content: Option<ContentReport>,
     /// When the chosen method could not run and another was used instead: which, and why.
     pub fallback: Option<String>,
+    /// What the patch method's speed check measured and chose, when it ran.
+    pub speed_check: Option<SpeedCheck>,
 }
 
 /// Measures consecutive stages.
@@ -265,6 +269,7 @@ fn from_time_map(
         cleanup: None,
         content: None,
         fallback: None,
+        speed_check: None,
     })
 }
 
@@ -283,6 +288,7 @@ struct Synthesized {
     patch_stats: Option<PatchStats>,
     content: Option<ContentReport>,
     fallback: Option<String>,
+    speed_check: Option<SpeedCheck>,
 }
 
 /// The synthesizing methods: resample to the synthesis rate, encode, run the method, bring the
@@ -314,6 +320,9 @@ fn synthesize(
     watch.lap("resample input");
     let features = encode(internal, &config.features)?;
     watch.lap("encode");
+    let post =
+        Post { motion, internal, stride, target, internal_target, features: &features, config };
+    let mut checked: Option<Finished> = None;
     let synthesized = match &config.method {
         _ if external.is_some() => {
             let (name, run) = external.take().ok_or(RetimeError::Internal("external method"))?;
@@ -322,16 +331,22 @@ fn synthesize(
         }
         Method::Patch(patch_config) => {
             let planned = (patch_config.init == patch::PatchInit::Planned)
-                .then(|| planned_times(internal, &features.meta().body, internal_target))
+                .then(|| planned_times(internal, &features.meta().body, internal_target, false))
                 .flatten();
-            synthesize_patch(
+            let first = synthesize_patch(
                 &features,
                 internal_target,
                 patch_config,
                 config.seed,
                 planned.as_deref(),
                 progress,
-            )?
+            )?;
+            watch.lap("synthesize");
+            let run = PatchRun { post: &post, seed: config.seed };
+            let (kept, finished) =
+                speed_checked(first, &run, patch_config, planned.as_deref(), &mut watch, progress)?;
+            checked = Some(finished);
+            kept
         }
         Method::Content(content_config) => {
             match retime_content(
@@ -350,13 +365,15 @@ fn synthesize(
                     patch_stats: None,
                     content: Some(result.report),
                     fallback: None,
+                    speed_check: None,
                 },
                 // A clip without usable cut points (too short, or one long gesture), or too long
                 // for the planner's table, is retimed by patch synthesis instead (summaries from
                 // the order-keeping resample, expansions from a plan or a loop chain at speed
                 // 1), and the report says why.
                 Err(RetimeError::NoPlan(reason)) => {
-                    let planned = planned_times(internal, &features.meta().body, internal_target);
+                    let body = &features.meta().body;
+                    let planned = planned_times(internal, body, internal_target, false);
                     let mut result = synthesize_patch(
                         &features,
                         internal_target,
@@ -375,60 +392,13 @@ fn synthesize(
             return Err(RetimeError::Internal("not a synthesizing method"));
         }
     };
-    watch.lap("synthesize");
-    // Back to exactly `target` frames at the input's frame time.
-    let last = internal_target.saturating_sub(1) as f64;
-    let out_map = TimeMap::new((0..target).map(|j| (j as f64 / stride).min(last)).collect());
-    let mut output = apply_to_motion(&out_map, &synthesized.motion)?
-        .with_frame_time(motion.frame_time_secs())?;
-    let nearest = |t: f64, len: usize| (t.round() as usize).min(len.saturating_sub(1));
-    let meta = features.meta();
-    let sources = detail::Sources {
-        input: motion,
-        internal,
-        stride,
-        synthesized: &synthesized.motion,
-        synthesized_times: synthesized.times.times(),
-        up: meta.body.up.unit(),
-    };
-    let restored = detail::restore(&mut output, sources, out_map.times());
-    let time_map = restored.times;
-    let num_feet = synthesized.contacts.num_feet();
-    let mut labels = Vec::with_capacity(target * num_feet);
-    for &t in out_map.times() {
-        labels.extend_from_slice(
-            synthesized.contacts.frame(nearest(t, synthesized.contacts.num_frames())),
-        );
-    }
-    // Contacts as the synthesis carried them, and as the result's own feet show them (the
-    // measure's labels): a kept copy's contacts are the source's, so its feet are handled where
-    // a metric sees a contact too.
-    let seen = Contacts::compute(&output, &meta.body, &meta.feet, &ContactConfig::default())?;
-    if seen.num_feet() == num_feet && seen.num_frames() == target {
-        for (label, &also) in labels.iter_mut().zip(seen.labels()) {
-            *label |= also;
+    let Finished { output, time_map, cleanup } = match checked {
+        Some(finished) => finished,
+        None => {
+            watch.lap("synthesize");
+            post.finish(&synthesized, Some(&mut watch))?
         }
-    }
-    let contacts = Contacts::from_labels(target, num_feet, labels)
-        .ok_or(RetimeError::Internal("contact labels shape"))?;
-    watch.lap("resample output");
-    let source_contacts =
-        Contacts::compute(motion, &meta.body, &meta.feet, &ContactConfig::default())?;
-    let stats = SourceStats::measure(motion, &meta.body, &meta.feet, &source_contacts);
-    let cleanup = clean_up_keeping(
-        &mut output,
-        &contacts,
-        &meta.body,
-        &meta.feet,
-        &stats,
-        &config.cleanup,
-        // Content plans keep stretches of the source on purpose: the clean-up leaves them as
-        // they are. A patch result's copies are incidental and its root needs the full
-        // translation control (measured here: keeping them let ballet x2 drift to 2.0x the
-        // source's range).
-        if matches!(config.method, Method::Content(_)) { &restored.faithful } else { &[] },
-    )?;
-    watch.lap("clean-up");
+    };
     Ok(Retimed {
         motion: output,
         copies: vec![None; target],
@@ -439,7 +409,97 @@ fn synthesize(
         cleanup: Some(cleanup),
         content: synthesized.content,
         fallback: synthesized.fallback,
+        speed_check: synthesized.speed_check,
     })
+}
+
+/// What the steps after synthesis need: the input, its synthesis-rate copy and the settings.
+struct Post<'a> {
+    motion: &'a Motion,
+    internal: &'a Motion,
+    /// Input frames per internal frame.
+    stride: f64,
+    target: usize,
+    internal_target: usize,
+    features: &'a FeatureMatrix,
+    config: &'a RetimeConfig,
+}
+
+/// A synthesized result brought back to the input's frame time and cleaned up.
+struct Finished {
+    output: Motion,
+    time_map: TimeMap,
+    cleanup: CleanupReport,
+}
+
+impl Post<'_> {
+    /// Brings `synthesized` back to exactly `target` frames at the input's frame time, restores
+    /// the input's detail where frames are copies, and cleans it up; laps `watch` per stage.
+    fn finish(
+        &self,
+        synthesized: &Synthesized,
+        mut watch: Option<&mut Stopwatch>,
+    ) -> Result<Finished, RetimeError> {
+        let Post { motion, internal, stride, target, internal_target, features, config } = *self;
+        // Back to exactly `target` frames at the input's frame time.
+        let last = internal_target.saturating_sub(1) as f64;
+        let out_map = TimeMap::new((0..target).map(|j| (j as f64 / stride).min(last)).collect());
+        let mut output = apply_to_motion(&out_map, &synthesized.motion)?
+            .with_frame_time(motion.frame_time_secs())?;
+        let nearest = |t: f64, len: usize| (t.round() as usize).min(len.saturating_sub(1));
+        let meta = features.meta();
+        let sources = detail::Sources {
+            input: motion,
+            internal,
+            stride,
+            synthesized: &synthesized.motion,
+            synthesized_times: synthesized.times.times(),
+            up: meta.body.up.unit(),
+        };
+        let restored = detail::restore(&mut output, sources, out_map.times());
+        let time_map = restored.times;
+        let num_feet = synthesized.contacts.num_feet();
+        let mut labels = Vec::with_capacity(target * num_feet);
+        for &t in out_map.times() {
+            labels.extend_from_slice(
+                synthesized.contacts.frame(nearest(t, synthesized.contacts.num_frames())),
+            );
+        }
+        // Contacts as the synthesis carried them, and as the result's own feet show them (the
+        // measure's labels): a kept copy's contacts are the source's, so its feet are handled where
+        // a metric sees a contact too.
+        let seen = Contacts::compute(&output, &meta.body, &meta.feet, &ContactConfig::default())?;
+        if seen.num_feet() == num_feet && seen.num_frames() == target {
+            for (label, &also) in labels.iter_mut().zip(seen.labels()) {
+                *label |= also;
+            }
+        }
+        let contacts = Contacts::from_labels(target, num_feet, labels)
+            .ok_or(RetimeError::Internal("contact labels shape"))?;
+        if let Some(watch) = watch.as_deref_mut() {
+            watch.lap("resample output");
+        }
+        let source_contacts =
+            Contacts::compute(motion, &meta.body, &meta.feet, &ContactConfig::default())?;
+        let stats = SourceStats::measure(motion, &meta.body, &meta.feet, &source_contacts);
+        let cleanup = clean_up_keeping(
+            &mut output,
+            &contacts,
+            &meta.body,
+            &meta.feet,
+            &stats,
+            &config.cleanup,
+            // Content plans keep stretches of the source on purpose: the clean-up leaves them as
+            // they are. A patch result's copies are incidental and its root needs the full
+            // translation control (measured here: keeping them let ballet x2 drift to 2.0x the
+            // source's range).
+            if matches!(config.method, Method::Content(_)) { &restored.faithful } else { &[] },
+        )?;
+        if let Some(watch) = watch {
+            watch.lap("clean-up");
+        }
+        Ok(Finished { output, time_map, cleanup })
+    }
 }
 
 /// A synthesizing method from another crate (for example a learned model of `mosum-neural`):
@@ -485,6 +545,7 @@ fn synthesize_external(
             patch_stats: None,
             content: None,
             fallback: None,
+            speed_check: None,
         });
     }
     let initial = MatrixRef::new(rows.data(), rows.num_channels())
@@ -506,6 +567,7 @@ fn synthesize_external(
         patch_stats: Some(refined.stats),
         content: None,
         fallback: None,
+        speed_check: None,
     })
 }
 
@@ -516,14 +578,20 @@ const PLANNED_MAX_SPEED_ERROR: f64 = 0.06;
 
 /// Source times (frames of `motion`) of an exact-length plan of `target` frames with nothing
 /// protected, for [`patch::PatchInit::Planned`], or of a loop chain ([`plan::loop_chain`]) when
-/// the clip's cut points allow no plan; `None` for a summary, or when the plan cannot play at
+/// the clip's cut points allow no plan; `None` for a summary (unless `summaries`), or when the plan cannot play at
 /// the source's mean joint speed (within [`PLANNED_MAX_SPEED_ERROR`]), and the synthesis then
 /// starts from the plain resample.
-fn planned_times(motion: &Motion, body: &BodyFrame, target: usize) -> Option<Vec<f64>> {
-    // Summaries start from the plain resample: from a balanced plan, 01_01 and cmu_salsa_10 at
-    // 0.5x came out at 0.89x and 0.88x of the source's joint speed (0.5x: 1.03x and 0.90x from
-    // the resample), pirouette and cmu_martial_04 at 2x at 1.12x and 1.01x (0.75x and 0.78x).
-    if target < motion.num_frames() {
+fn planned_times(
+    motion: &Motion,
+    body: &BodyFrame,
+    target: usize,
+    summaries: bool,
+) -> Option<Vec<f64>> {
+    // Summaries start from the plain resample unless `summaries` (the speed check's other
+    // initialization): from a balanced plan, 01_01 and cmu_salsa_10 at 0.5x came out at 0.89x
+    // and 0.88x of the source's joint speed (1.03x and 0.90x from the resample), pirouette and
+    // dancing41-1 at 0.95x and 1.01x (1.09x and 0.93x).
+    if target < motion.num_frames() && !summaries {
         return None;
     }
     let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
@@ -569,5 +637,87 @@ fn synthesize_patch(
         patch_stats: Some(result.stats),
         content: None,
         fallback: None,
+        speed_check: None,
     })
+}
+
+/// What every patch candidate of one retiming shares.
+struct PatchRun<'a> {
+    post: &'a Post<'a>,
+    seed: u64,
+}
+
+/// The patch method's speed check for summaries (see [`speed_check`]): `first` (synthesized with
+/// `patch_config`, from the source times `first_planned` when given) is finished and kept when
+/// its mean joint speed is within the tolerance of the input's; otherwise the alternatives are
+/// synthesized and finished too, and the candidate nearest the input's speed is kept. `watch`
+/// gets the first candidate's stages and one "speed check" lap for the alternatives.
+fn speed_checked(
+    first: Synthesized,
+    run: &PatchRun<'_>,
+    patch_config: &PatchConfig,
+    first_planned: Option<&[f64]>,
+    watch: &mut Stopwatch,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Synthesized, Finished), RetimeError> {
+    let post = run.post;
+    let finished = post.finish(&first, Some(&mut *watch))?;
+    let tolerance = patch_config.speed_check;
+    let noisy = matches!(patch_config.init, patch::PatchInit::Noisy { .. });
+    let body = &post.features.meta().body;
+    // Summaries only: expansions start from a speed-balanced plan, and on hands/leapmotion at
+    // 2x the check traded the share of the clip shown (0.96 -> 0.46) for speed (0.56 -> 0.67).
+    let summary = post.internal_target < post.internal.num_frames();
+    let meter = SpeedMeter::new(post.motion, body).filter(|_| tolerance > 0.0 && !noisy && summary);
+    let Some(meter) = meter else { return Ok((first, finished)) };
+    let name = if first_planned.is_some() { "as configured, from a plan" } else { "as configured" };
+    let mut candidates = vec![meter.measure(name, &finished.output)];
+    let mut results = vec![(first, finished)];
+    if !speed_check::within(&candidates[0], tolerance) {
+        for alternative in speed_check::ALTERNATIVES {
+            let (name, config, planned) = match alternative {
+                Alternative::Alpha1 if patch_config.alpha < 1.0 => {
+                    let config = PatchConfig { alpha: 1.0, ..patch_config.clone() };
+                    ("alpha 1", config, first_planned.map(<[f64]>::to_vec))
+                }
+                Alternative::Alpha1 => continue,
+                Alternative::OtherInit if first_planned.is_some() => {
+                    let config = PatchConfig {
+                        init: patch::PatchInit::OrderKeeping,
+                        ..patch_config.clone()
+                    };
+                    ("plain resample", config, None)
+                }
+                Alternative::OtherInit => {
+                    let Some(planned) =
+                        planned_times(post.internal, body, post.internal_target, true)
+                    else {
+                        continue;
+                    };
+                    let config =
+                        PatchConfig { init: patch::PatchInit::Planned, ..patch_config.clone() };
+                    ("from a speed-balanced plan", config, Some(planned))
+                }
+            };
+            let mut report = |p: Progress| {
+                progress(Progress { stage: "patch synthesis (speed check)", fraction: p.fraction })
+            };
+            let result = synthesize_patch(
+                post.features,
+                post.internal_target,
+                &config,
+                run.seed,
+                planned.as_deref(),
+                &mut report,
+            )?;
+            let finished = post.finish(&result, None)?;
+            candidates.push(meter.measure(name, &finished.output));
+            results.push((result, finished));
+        }
+        watch.lap("speed check");
+    }
+    let chosen = speed_check::choose(&candidates);
+    let (mut kept, finished) = results.swap_remove(chosen);
+    kept.speed_check = Some(SpeedCheck { candidates, chosen });
+    Ok((kept, finished))
 }

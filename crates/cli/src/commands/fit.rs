@@ -49,6 +49,7 @@ pub(crate) fn fit_one(
         "synthesis_fps": retimed.synthesis_fps,
         "patch": retimed.patch_stats,
         "fallback": retimed.fallback,
+        "speed_check": retimed.speed_check,
         "cleanup": retimed.cleanup,
         "content": retimed.content,
         "timings_secs": {
@@ -164,6 +165,7 @@ fn patch_config(args: &PatchArgs) -> Result<PatchConfig> {
         init,
         search,
         coherence: args.coherence,
+        speed_check: args.speed_check,
         // Variations are free to start and end elsewhere; pinned ends pull them back together.
         keep_ends: args.variations.is_none(),
         ..PatchConfig::default()

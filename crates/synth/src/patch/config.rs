@@ -108,6 +108,12 @@ pub struct PatchConfig {
     /// Optional weight per channel (length = channels, each finite and >= 0) multiplying that
     /// channel's squared differences in the patch distance; the blend is unweighted.
     pub channel_weights: Option<Vec<f32>>,
+    /// Speed check of the retiming pipeline for summaries (not of [`super::synthesize`]
+    /// itself): when the finished result's mean joint speed lies further than this share from
+    /// the source's, the pipeline also synthesizes with alpha 1 and from the other
+    /// initialization and keeps the candidate nearest the source's speed (see
+    /// `crate::speed_check`); 0 turns it off. Not for [`PatchInit::Noisy`] variations.
+    pub speed_check: f64,
 }
 
 impl Default for PatchConfig {
@@ -123,6 +129,7 @@ impl Default for PatchConfig {
             keep_ends: true,
             coherence: 1.0,
             channel_weights: None,
+            speed_check: crate::speed_check::TOLERANCE,
         }
     }
 }
@@ -164,6 +171,9 @@ impl PatchConfig {
             "coarsest_patches",
             || format!("must be finite and >= 1, got {}", self.coarsest_patches),
         )?;
+        check(self.speed_check.is_finite() && self.speed_check >= 0.0, "speed_check", || {
+            format!("must be finite and >= 0, got {}", self.speed_check)
+        })?;
         check(self.coherence.is_finite() && self.coherence >= 0.0, "coherence", || {
             format!("must be finite and >= 0, got {}", self.coherence)
         })?;

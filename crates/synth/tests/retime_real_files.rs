@@ -1,10 +1,14 @@
-//! The content-aware default on real captures: protection given up for speed. Skips (and
-//! passes) when the shared BVH folder is absent.
+//! Retiming real captures at the source's speed: the content-aware default gives up
+//! protection for speed, the patch method checks its summaries' speed. Skips (and passes) when
+//! the shared BVH folder is absent.
 
 use mosum_analysis::{DistinctiveConfig, distinctive_windows};
 use mosum_motion::Motion;
 use mosum_motion::resample::resample_to_frame_time;
+use mosum_synth::cleanup::JointPositions;
+use mosum_synth::cleanup::measure::mean_joint_speed;
 use mosum_synth::content::ContentConfig;
+use mosum_synth::patch::PatchConfig;
 use mosum_synth::pipeline::{MAX_NATIVE_FPS, SYNTHESIS_FPS};
 use mosum_synth::{Method, RetimeConfig, TargetLength, retime};
 
@@ -63,4 +67,46 @@ fn an_expansion_gives_up_protection_outside_the_distinctive_windows_for_speed() 
     };
     assert!(whole(&relaxed) >= whole(&strict), "every distinctive window stays whole");
     assert!(whole(&strict) as f64 >= 0.95 * windows.len() as f64);
+}
+
+/// Mean joint speed of `motion` resampled to the synthesis rate, in body heights per second
+/// of `body_height` file units.
+fn speed_at_synthesis_rate(motion: &Motion) -> f64 {
+    let resampled = resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).unwrap();
+    let body = mosum_features::BodyFrame::detect(&resampled, &Default::default()).unwrap();
+    let positions = JointPositions::compute(&resampled);
+    mean_joint_speed(&positions, &body, resampled.frame_time_secs()).unwrap()
+}
+
+#[test]
+fn a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed() {
+    let test = "a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
+    let motion = load(&path);
+    let source = speed_at_synthesis_rate(&motion);
+    let run = |speed_check: f64| {
+        let patch = PatchConfig { speed_check, ..PatchConfig::default() };
+        let config = RetimeConfig::new(TargetLength::Scale(0.5), Method::Patch(patch));
+        let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+        let expected = (motion.num_frames() as f64 * 0.5).round() as usize;
+        assert_eq!(result.motion.num_frames(), expected);
+        result
+    };
+    let (off, on) = (run(0.0), run(PatchConfig::default().speed_check));
+    assert!(off.speed_check.is_none());
+    let check = on.speed_check.as_ref().expect("the check ran");
+    eprintln!("{}", serde_json::to_string(check).unwrap());
+    // Measured here: the first candidate plays at 1.11 of the source's speed, alpha 1 at 0.99.
+    let first = &check.candidates[0];
+    assert!((first.speed_ratio - 1.0).abs() > PatchConfig::default().speed_check);
+    assert!(check.candidates.len() >= 2 && check.chosen > 0, "{check:?}");
+    let chosen = &check.candidates[check.chosen];
+    assert!((chosen.speed_ratio - 1.0).abs() < (first.speed_ratio - 1.0).abs());
+    // The unchecked run is the first candidate, and the figures are the output's own.
+    let ratio = |m: &Motion| speed_at_synthesis_rate(m) / source;
+    let (was, now) = (ratio(&off.motion), ratio(&on.motion));
+    eprintln!("speed at the synthesis rate: {was:.3} -> {now:.3}");
+    assert!((now - 1.0).abs() < (was - 1.0).abs(), "{was} -> {now}");
+    assert!((now - chosen.speed_ratio_resampled.unwrap()).abs() < 1e-9);
+    assert!((was - first.speed_ratio_resampled.unwrap()).abs() < 1e-9);
 }

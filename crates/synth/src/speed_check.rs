@@ -1,0 +1,193 @@
+//! The patch method's speed check: a retimed motion must not play faster or slower than its
+//! source, yet which material patch synthesis settles on depends on its initialization and its
+//! completeness weight in ways no setting controls. GenMM's completeness term (Li et al. 2023,
+//! section 4) pulls every source patch into the result; a summary has room for only some, and
+//! the calm ones, which resemble each other, are the ones left out: the result is livelier than
+//! the clip. So for a summary the pipeline measures the finished result's mean joint speed (after the
+//! clean-up, at the input's frame rate) and, when it is off by more than [`TOLERANCE`],
+//! synthesizes and finishes the alternatives (alpha 1, the other initialization) and keeps the
+//! candidate nearest the source's speed (not in GenMM).
+//!
+//! *Measured here* (`mosum eval`, joint speed over the source's, 0.5x, first candidate ->
+//! alpha 1): cmu_martial_04 1.11 -> 0.99, pirouette 1.09 -> 0.95, formats/A_test 1.24 -> 0.90,
+//! test_mocapbank 1.61 -> 1.24; but 01_03 1.05 -> 1.14 and Jackson 0.91 -> 0.87: neither
+//! setting is better everywhere, hence a check instead of a new default.
+
+use serde::Serialize;
+
+use mosum_features::BodyFrame;
+use mosum_motion::Motion;
+use mosum_motion::resample::resample_to_frame_time;
+
+use crate::cleanup::JointPositions;
+use crate::cleanup::measure::{largest_jump, mean_joint_speed};
+use crate::pipeline::{MAX_NATIVE_FPS, SYNTHESIS_FPS};
+
+/// Default share by which a result's mean joint speed may differ from its source's before the
+/// alternatives are tried ([`crate::patch::PatchConfig::speed_check`]).
+pub const TOLERANCE: f64 = 0.05;
+
+/// Least gain (in `|ln(speed ratio)|`) for which an alternative replaces the first candidate.
+const MIN_GAIN: f64 = 0.02;
+
+/// One synthesized candidate, measured.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Candidate {
+    /// How it was made.
+    pub name: String,
+    /// Its mean joint speed over the source's, at the input's frame rate.
+    pub speed_ratio: f64,
+    /// The same at the synthesis rate (both resampled to it), for inputs above it: a 120 fps
+    /// result can match its source's speed at 120 fps by its frame-to-frame jitter and still
+    /// play slower at 30 fps (*measured here*: cmu/01_03 at 2x from the plain resample, 0.98
+    /// at 120 fps, 0.82 at 30 fps). `None` when the input is synthesized at its own rate.
+    pub speed_ratio_resampled: Option<f64>,
+    /// Its largest frame-to-frame joint step over the source's.
+    pub jump_ratio: f64,
+}
+
+impl Candidate {
+    /// The larger of `|ln(speed ratio)|` at both rates; infinite for a still result.
+    fn error(&self) -> f64 {
+        let ln = |r: f64| if r > 0.0 { r.ln().abs() } else { f64::INFINITY };
+        ln(self.speed_ratio).max(self.speed_ratio_resampled.map_or(0.0, ln))
+    }
+}
+
+/// What the speed check measured and chose, for the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SpeedCheck {
+    /// Every candidate synthesized, the first being the configured one.
+    pub candidates: Vec<Candidate>,
+    /// Index into `candidates` of the one kept.
+    pub chosen: usize,
+}
+
+/// Which alternatives to synthesize after the first candidate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Alternative {
+    /// The same initialization with the completeness weight alpha raised to 1 (close to a plain
+    /// nearest-patch search).
+    Alpha1,
+    /// The other initialization: a speed-balanced plan for a summary (which starts from the
+    /// plain resample), the plain resample for an expansion (which starts from a plan).
+    OtherInit,
+}
+
+/// The alternatives, in the order they are synthesized.
+pub(crate) const ALTERNATIVES: [Alternative; 2] = [Alternative::Alpha1, Alternative::OtherInit];
+
+/// Measures motions against one source: mean joint speed (at the input's rate and, above
+/// [`MAX_NATIVE_FPS`], at [`SYNTHESIS_FPS`] too) and largest joint step.
+pub(crate) struct SpeedMeter<'a> {
+    body: &'a BodyFrame,
+    frame_time: f64,
+    speed: f64,
+    resampled_speed: Option<f64>,
+    jump: f64,
+}
+
+/// Mean joint speed (body heights per second) of `motion` at its own rate.
+fn speed_of(motion: &Motion, body: &BodyFrame) -> Option<f64> {
+    mean_joint_speed(&JointPositions::compute(motion), body, motion.frame_time_secs())
+}
+
+/// Mean joint speed of `motion` resampled to the synthesis rate, when it is above
+/// [`MAX_NATIVE_FPS`].
+fn resampled_speed_of(motion: &Motion, body: &BodyFrame) -> Option<f64> {
+    if motion.fps() <= MAX_NATIVE_FPS {
+        return None;
+    }
+    let resampled = resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).ok()?;
+    speed_of(&resampled, body)
+}
+
+impl<'a> SpeedMeter<'a> {
+    /// A meter for results of `source` (at its frame rate); `None` when the source has no
+    /// measurable motion (fewer than 2 frames, or no joint moves).
+    pub(crate) fn new(source: &Motion, body: &'a BodyFrame) -> Option<SpeedMeter<'a>> {
+        let frame_time = source.frame_time_secs();
+        let positions = JointPositions::compute(source);
+        let speed = mean_joint_speed(&positions, body, frame_time).filter(|s| *s > 0.0)?;
+        let resampled_speed = resampled_speed_of(source, body).filter(|s| *s > 0.0);
+        let jump = largest_jump(&positions, body);
+        Some(SpeedMeter { body, frame_time, speed, resampled_speed, jump })
+    }
+
+    /// `motion`'s (at the source's frame rate) speeds and largest step over the source's,
+    /// named `name`.
+    pub(crate) fn measure(&self, name: &str, motion: &Motion) -> Candidate {
+        let positions = JointPositions::compute(motion);
+        let speed = mean_joint_speed(&positions, self.body, self.frame_time).unwrap_or(0.0);
+        let resampled = self
+            .resampled_speed
+            .map(|source| resampled_speed_of(motion, self.body).unwrap_or(0.0) / source);
+        let jump = largest_jump(&positions, self.body);
+        Candidate {
+            name: name.to_string(),
+            speed_ratio: speed / self.speed,
+            speed_ratio_resampled: resampled,
+            jump_ratio: if self.jump > 0.0 { jump / self.jump } else { 1.0 },
+        }
+    }
+}
+
+/// Whether `first` is within `tolerance` of the source's speed at every rate measured (no
+/// alternative is needed).
+pub(crate) fn within(first: &Candidate, tolerance: f64) -> bool {
+    let near = |r: f64| (r - 1.0).abs() <= tolerance;
+    near(first.speed_ratio) && first.speed_ratio_resampled.is_none_or(near)
+}
+
+/// The index of the candidate to keep: the one of least speed error (the larger
+/// `|ln(speed ratio)|` of the two rates) among those whose largest step is no larger than the
+/// first's (or the source's, if larger), when it gains at least [`MIN_GAIN`] over the first;
+/// else 0.
+pub(crate) fn choose(candidates: &[Candidate]) -> usize {
+    let Some(first) = candidates.first() else { return 0 };
+    let jump_limit = first.jump_ratio.max(1.0);
+    let best = (1..candidates.len())
+        .filter(|&i| candidates[i].jump_ratio <= jump_limit)
+        .min_by(|&a, &b| candidates[a].error().total_cmp(&candidates[b].error()));
+    match best {
+        Some(i) if candidates[i].error() + MIN_GAIN < first.error() => i,
+        _ => 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn candidate(speed_ratio: f64, jump_ratio: f64) -> Candidate {
+        Candidate { name: String::new(), speed_ratio, speed_ratio_resampled: None, jump_ratio }
+    }
+
+    #[test]
+    fn keeps_the_candidate_nearest_the_source_speed_without_larger_steps() {
+        // 1.24 -> 0.90 is nearer 1 in ratio terms (ln 1.24 = 0.215, ln 0.90 = -0.105).
+        assert_eq!(choose(&[candidate(1.24, 0.9), candidate(0.90, 0.9), candidate(1.3, 0.9)]), 1);
+        // The nearest one steps further than the source and the first: not taken.
+        assert_eq!(choose(&[candidate(1.24, 0.9), candidate(1.0, 1.2), candidate(1.15, 1.0)]), 2);
+        // A gain below MIN_GAIN keeps the first.
+        assert_eq!(choose(&[candidate(1.10, 0.9), candidate(1.09, 0.9)]), 0);
+        assert_eq!(choose(&[candidate(0.0, 0.9), candidate(0.5, 0.9)]), 1);
+        assert_eq!(choose(&[candidate(1.0, 0.9)]), 0);
+        assert_eq!(choose(&[]), 0);
+        assert!(within(&candidate(1.04, 2.0), 0.05) && !within(&candidate(0.94, 0.5), 0.05));
+    }
+
+    #[test]
+    fn both_rates_count() {
+        let at = |native: f64, resampled: f64| Candidate {
+            speed_ratio_resampled: Some(resampled),
+            ..candidate(native, 0.9)
+        };
+        // Near 1 at the input's rate but slow at the synthesis rate: not within, and a
+        // candidate slightly off at both beats it.
+        assert!(!within(&at(0.98, 0.82), 0.05));
+        assert!(within(&at(0.97, 1.04), 0.05));
+        assert_eq!(choose(&[at(0.94, 0.96), at(0.98, 0.82)]), 0);
+        assert_eq!(choose(&[at(0.98, 0.82), at(0.94, 0.96)]), 1);
+    }
+}
