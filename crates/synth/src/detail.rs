@@ -13,6 +13,12 @@
 //!
 //! Frames at full weight are exact copies of the input (up to the root's planar placement), and
 //! [`Restored::faithful`] marks them so that the clean-up can leave them as the source had them.
+//! Every other frame (a blended seam, a polished or re-synthesized stretch) gets the same
+//! residual at its own source time, read forward from the nearer synthesized frame: not a copy,
+//! but the capture's texture between the 30 fps samples, without which a 120 fps result plays
+//! slower than its source at 120 fps (*measured here*, joint speed over the source's at the
+//! input's rate, without -> with: cmu_salsa_10 patch 0.5x 0.82 -> 0.91, cmu_05_20_daz patch
+//! 0.5x 0.92 -> 0.96, cmu/01_03 content 2x 0.77 -> 0.82).
 
 use mosum_motion::resample::sample;
 use mosum_motion::{DQuat, DVec3, Motion};
@@ -29,6 +35,9 @@ const CONTINUITY: f64 = 0.1;
 /// Synthesis-rate frames over which the detail fades in after, and out before, a frame that
 /// does not play the source.
 const RAMP_FRAMES: f64 = 2.0;
+
+/// Share of the input's detail that frames which do not copy the source get (see [`restore`]).
+const TEXTURE_WEIGHT: f64 = 1.0;
 
 /// Shortest run of faithful output frames, seconds, that [`restore`] reports as kept: shorter
 /// runs are incidental copies (a patch that happens to match), not stretches worth leaving
@@ -171,9 +180,25 @@ pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f6
         let source_input = source * stride;
         times.push(source_input);
         faithful.push(w >= 1.0 - 1e-9);
-        if !detail || w <= 0.0 || frame >= output.num_frames() {
+        if !detail || frame >= output.num_frames() {
             continue;
         }
+        // Frames that do not copy the source get its texture at their own source time: the
+        // input's motion between the 30 fps samples (TEXTURE_WEIGHT of it), read along the
+        // synthesized frame's own playback (forward from the nearer synthesized frame).
+        let (texture_time, w) = if w > 0.0 {
+            (source, w)
+        } else {
+            let nearest = if f < 0.5 { k } else { (k + 1).min(n - 1) };
+            let along = if f < 0.5 { f } else { f - 1.0 };
+            let last = (internal.num_frames().saturating_sub(1)) as f64;
+            ((synthesized_times[nearest] + along).clamp(0.0, last), TEXTURE_WEIGHT)
+        };
+        if w <= 0.0 {
+            continue;
+        }
+        let source = texture_time;
+        let source_input = source * stride;
         sample(input, source_input, &mut m_rot, &mut m_tr);
         sample(internal, source, &mut u_rot, &mut u_tr);
         let heading = output.rotation(frame, 0) * u_rot[0].inverse();
@@ -307,6 +332,50 @@ mod tests {
             let angle = output.rotation(j, 0).angle_between(want);
             assert!(angle < 1e-6, "frame {j}: root {angle} rad from the turned source");
         }
+    }
+
+    /// Sum over frames of joint `joint`'s rotation step, radians.
+    fn travel(motion: &Motion, joint: usize, frames: std::ops::Range<usize>) -> f64 {
+        frames.map(|j| motion.rotation(j + 1, joint).angle_between(motion.rotation(j, joint))).sum()
+    }
+
+    #[test]
+    fn frames_that_do_not_copy_the_source_get_its_texture() {
+        let input = wobbly_120();
+        let internal = resample_to_frame_time(&input, 1.0 / 30.0).unwrap();
+        let times: Vec<f64> = (100..200).map(f64::from).collect();
+        let mut synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
+        // Not a copy: every frame's joint 3 is bent a little further (a polished stretch).
+        let bend = DQuat::from_rotation_z(0.1);
+        for k in 0..synthesized.num_frames() {
+            synthesized.set_rotation(k, 3, bend * synthesized.rotation(k, 3));
+        }
+        let out_len = 4 * times.len() - 3;
+        let out_times: Vec<f64> = (0..out_len).map(|j| j as f64 / 4.0).collect();
+        let mut output = apply_to_motion(&TimeMap::new(out_times.clone()), &synthesized)
+            .unwrap()
+            .with_frame_time(input.frame_time_secs())
+            .unwrap();
+        let before = output.clone();
+        let sources = Sources {
+            input: &input,
+            internal: &internal,
+            stride: 4.0,
+            synthesized: &synthesized,
+            synthesized_times: &times,
+            up: DVec3::Y,
+        };
+        let restored = restore(&mut output, sources, &out_times);
+        assert!(restored.faithful.iter().all(|f| !f), "nothing is a copy");
+        let frames = 8..out_len - 8;
+        let source = 400 + frames.start..400 + frames.end;
+        let (want, was, now) = (
+            travel(&input, 5, source),
+            travel(&before, 5, frames.clone()),
+            travel(&output, 5, frames),
+        );
+        assert!(was < 0.7 * want, "the round trip smoothed the wobble: {was} of {want}");
+        assert!((now / want - 1.0).abs() < 0.05, "texture back: {now} of {want}");
     }
 
     #[test]

@@ -1,6 +1,10 @@
-//! Pop guard: where the clean-up left a frame-to-frame joint step larger than both the source's
-//! largest step and the step before clean-up (a knee snapping to an out-of-reach pin, say), its
-//! edit is faded back out around that frame, trading a little foot sliding for no pop.
+//! Pop guard: where the clean-up left a frame-to-frame step of a joint or an End Site larger
+//! than both the source's largest such step and the step before clean-up (a knee snapping to an
+//! out-of-reach pin, a foot turning at once to point its toe at a pin), its edit is faded back
+//! out around that frame, trading a little foot sliding for no pop. End Sites count: a foot
+//! that only turns moves its toe tip most (*measured here*: formats/Boxing_Toes at 0.5x, an
+//! ankle turned by 20 degrees in one frame moved the toe's End Site 1.23 times the source's
+//! largest step, its joints less than the source's).
 
 use mosum_features::BodyFrame;
 use mosum_motion::Motion;
@@ -38,7 +42,7 @@ pub(crate) fn guard_pops(
         return 0;
     }
     let limit = limit_body_heights * body.body_height;
-    let original_steps = steps(&JointPositions::compute(original));
+    let original_steps = steps(&JointPositions::compute_with_end_sites(original));
     let n = result.num_frames();
     let mut changed = vec![false; n];
     let mut radius = radius.max(1);
@@ -46,7 +50,7 @@ pub(crate) fn guard_pops(
         if round > 0 {
             radius = (radius * 2).min(n);
         }
-        let result_steps = steps(&JointPositions::compute(result));
+        let result_steps = steps(&JointPositions::compute_with_end_sites(result));
         let mut weights = vec![0.0f64; n];
         let mut any = false;
         for frame in 1..n {
@@ -94,7 +98,7 @@ mod tests {
     use mosum_motion::demo::{DemoConfig, demo};
 
     fn largest_step(motion: &Motion) -> f64 {
-        steps(&JointPositions::compute(motion)).into_iter().fold(0.0, f64::max)
+        steps(&JointPositions::compute_with_end_sites(motion)).into_iter().fold(0.0, f64::max)
     }
 
     #[test]
@@ -116,6 +120,43 @@ mod tests {
         // Far from the pops the motion is untouched.
         assert_eq!(result.frame_rotations(100), original.frame_rotations(100));
         assert_eq!(result.frame_rotations(800), original.frame_rotations(800));
+    }
+
+    #[test]
+    fn a_tip_that_pops_while_every_joint_stays_is_faded_out() {
+        let original = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&original, &BodyConfig::default()).unwrap();
+        let skeleton = original.skeleton();
+        // A leaf joint with an End Site: turning it moves no joint, only its tip.
+        let leaf = (0..original.num_joints())
+            .filter(|&j| skeleton.joint(j).end_site.is_some_and(|e| e.length() > 0.0))
+            .max_by(|&a, &b| {
+                let length = |j: usize| skeleton.joint(j).end_site.map_or(0.0, |e| e.length());
+                length(a).total_cmp(&length(b))
+            })
+            .expect("the demo has End Sites");
+        let joints_only =
+            |m: &Motion| super::steps(&JointPositions::compute(m)).into_iter().fold(0.0, f64::max);
+        // The limit: the original's largest step of any point near the pop (the demo's
+        // largest step elsewhere is larger than its short End Sites can move).
+        let near = 390..420;
+        let original_steps = steps(&JointPositions::compute_with_end_sites(&original));
+        let limit = 1.1 * near.clone().map(|f| original_steps[f]).fold(0.0, f64::max);
+        let mut result = original.clone();
+        for frame in 400..410 {
+            let turned = result.rotation(frame, leaf) * DQuat::from_rotation_y(2.5);
+            let turned = turned * DQuat::from_rotation_x(2.5);
+            result.set_rotation(frame, leaf, turned);
+        }
+        let largest_near = |m: &Motion| {
+            let steps = steps(&JointPositions::compute_with_end_sites(m));
+            near.clone().map(|f| steps[f]).fold(0.0, f64::max)
+        };
+        assert_eq!(joints_only(&result), joints_only(&original), "no joint moved");
+        assert!(largest_near(&result) > 1.5 * limit, "the tip pops");
+        let changed = guard_pops(&mut result, &original, &body, limit / body.body_height, 5);
+        assert!(changed > 0, "the guard sees the tip");
+        assert!(largest_near(&result) <= limit * (1.0 + 1e-3) + 1e-9);
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! [`BodyFrame::plane`] coordinates, file units).
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
-use mosum_motion::{DVec3, Motion, world_positions_all};
+use mosum_motion::{DVec3, Motion, world_points_all, world_positions_all};
 use serde::{Deserialize, Serialize};
 
 /// World positions of every joint at every frame of a motion.
@@ -26,6 +26,14 @@ impl JointPositions {
             num_joints: motion.num_joints(),
             positions: world_positions_all(motion),
         }
+    }
+
+    /// Forward kinematics with every End Site as one more point after the joints (see
+    /// [`mosum_motion::world_points_all`]): for steps, where a turned foot's toe tip counts.
+    pub fn compute_with_end_sites(motion: &Motion) -> JointPositions {
+        let positions = world_points_all(motion);
+        let num_joints = positions.len() / motion.num_frames().max(1);
+        JointPositions { num_frames: motion.num_frames(), num_joints, positions }
     }
 
     /// Number of frames.

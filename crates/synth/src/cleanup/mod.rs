@@ -251,7 +251,7 @@ pub fn clean_up_keeping(
             0
         };
     let frames_unpopped = if config.guard_pops {
-        guard::guard_pops(result, &translated, body, source.largest_jump, ease_frames.max(2))
+        guard::guard_pops(result, &translated, body, source.largest_tip_jump, ease_frames.max(2))
     } else {
         0
     };
