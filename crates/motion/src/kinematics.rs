@@ -62,22 +62,6 @@ pub fn world_positions_all(motion: &Motion) -> Vec<DVec3> {
     all
 }
 
-/// World positions of every joint and then of every End Site (in joint order) at every frame;
-/// shape (num_frames, num_joints + End Sites) row-major, file units. A pop of a foot that only
-/// turns moves its toe tip most: the joints alone miss it.
-pub fn world_points_all(motion: &Motion) -> Vec<DVec3> {
-    let sites: Vec<usize> = (0..motion.num_joints())
-        .filter(|&j| motion.skeleton().joint(j).end_site.is_some())
-        .collect();
-    let mut all = Vec::with_capacity(motion.num_frames() * (motion.num_joints() + sites.len()));
-    for frame in 0..motion.num_frames() {
-        let pose = pose(motion, frame);
-        all.extend_from_slice(&pose.positions);
-        all.extend(sites.iter().filter_map(|&j| pose.end_site(motion, j)));
-    }
-    all
-}
-
 #[cfg(test)]
 mod tests {
     use std::sync::Arc;

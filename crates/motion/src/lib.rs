@@ -20,7 +20,7 @@ pub use glam::{DMat3, DQuat, DVec3};
 pub use ik::{
     EndOrientation, IkError, TwoBoneChain, TwoBoneSolution, apply_two_bone_ik, solve_two_bone,
 };
-pub use kinematics::{Pose, world_points_all, world_positions, world_positions_all};
+pub use kinematics::{Pose, world_positions, world_positions_all};
 pub use motion::{Motion, MotionError};
 pub use rotation::{Axis, EulerOrder, euler_to_quat, quat_to_euler};
 pub use skeleton::{Joint, Skeleton, SkeletonError};

@@ -1,4 +1,4 @@
-//! Pop guard: where the clean-up left a frame-to-frame step of a joint or an End Site larger
+//! Pop guard: where the clean-up left a frame-to-frame step of a joint or a foot's End Site larger
 //! than both the source's largest such step and the step before clean-up (a knee snapping to an
 //! out-of-reach pin, a foot turning at once to point its toe at a pin), its edit is faded back
 //! out around that frame, trading a little foot sliding for no pop. End Sites count: a foot
@@ -27,7 +27,8 @@ pub(super) fn steps(positions: &JointPositions) -> Vec<f64> {
 
 /// Fades `result` back towards `original` (the motion before the edits being guarded; same
 /// skeleton and length) around every frame whose largest joint step exceeds
-/// `max(limit_body_heights * body height, the original's step there)`, over `radius` frames on
+/// `max(limit_body_heights * body height, the original's step there)` (steps of the joints and
+/// of the End Sites of `tips`), over `radius` frames on
 /// each side with a smooth weight; repeats up to five times, doubling the radius each time (a
 /// large edit faded over a few frames can still step too far). Returns the number of frames
 /// changed.
@@ -37,12 +38,13 @@ pub(crate) fn guard_pops(
     body: &BodyFrame,
     limit_body_heights: f64,
     radius: usize,
+    tips: &[usize],
 ) -> usize {
     if result.num_frames() != original.num_frames() || result.num_frames() < 2 {
         return 0;
     }
     let limit = limit_body_heights * body.body_height;
-    let original_steps = steps(&JointPositions::compute_with_end_sites(original));
+    let original_steps = steps(&JointPositions::compute_with_end_sites(original, tips));
     let n = result.num_frames();
     let mut changed = vec![false; n];
     let mut radius = radius.max(1);
@@ -50,7 +52,7 @@ pub(crate) fn guard_pops(
         if round > 0 {
             radius = (radius * 2).min(n);
         }
-        let result_steps = steps(&JointPositions::compute_with_end_sites(result));
+        let result_steps = steps(&JointPositions::compute_with_end_sites(result, tips));
         let mut weights = vec![0.0f64; n];
         let mut any = false;
         for frame in 1..n {
@@ -98,7 +100,7 @@ mod tests {
     use mosum_motion::demo::{DemoConfig, demo};
 
     fn largest_step(motion: &Motion) -> f64 {
-        steps(&JointPositions::compute_with_end_sites(motion)).into_iter().fold(0.0, f64::max)
+        steps(&JointPositions::compute(motion)).into_iter().fold(0.0, f64::max)
     }
 
     #[test]
@@ -114,7 +116,7 @@ mod tests {
             result.set_rotation(frame, knee, bent);
         }
         assert!(largest_step(&result) > 2.0 * limit * body.body_height);
-        let changed = guard_pops(&mut result, &original, &body, limit, 5);
+        let changed = guard_pops(&mut result, &original, &body, limit, 5, &[]);
         assert!(changed > 0 && changed < 40, "{changed} frames changed");
         assert!(largest_step(&result) <= limit * body.body_height * (1.0 + 1e-3) + 1e-9);
         // Far from the pops the motion is untouched.
@@ -140,7 +142,7 @@ mod tests {
         // The limit: the original's largest step of any point near the pop (the demo's
         // largest step elsewhere is larger than its short End Sites can move).
         let near = 390..420;
-        let original_steps = steps(&JointPositions::compute_with_end_sites(&original));
+        let original_steps = steps(&JointPositions::compute_with_end_sites(&original, &[leaf]));
         let limit = 1.1 * near.clone().map(|f| original_steps[f]).fold(0.0, f64::max);
         let mut result = original.clone();
         for frame in 400..410 {
@@ -149,12 +151,14 @@ mod tests {
             result.set_rotation(frame, leaf, turned);
         }
         let largest_near = |m: &Motion| {
-            let steps = steps(&JointPositions::compute_with_end_sites(m));
+            let steps = steps(&JointPositions::compute_with_end_sites(m, &[leaf]));
             near.clone().map(|f| steps[f]).fold(0.0, f64::max)
         };
         assert_eq!(joints_only(&result), joints_only(&original), "no joint moved");
         assert!(largest_near(&result) > 1.5 * limit, "the tip pops");
-        let changed = guard_pops(&mut result, &original, &body, limit / body.body_height, 5);
+        let bh = body.body_height;
+        assert_eq!(guard_pops(&mut result.clone(), &original, &body, limit / bh, 5, &[]), 0);
+        let changed = guard_pops(&mut result, &original, &body, limit / bh, 5, &[leaf]);
         assert!(changed > 0, "the guard sees the tip");
         assert!(largest_near(&result) <= limit * (1.0 + 1e-3) + 1e-9);
     }
@@ -164,7 +168,7 @@ mod tests {
         let original = demo(&DemoConfig::default()).motion;
         let body = BodyFrame::detect(&original, &BodyConfig::default()).unwrap();
         let mut result = original.clone();
-        assert_eq!(guard_pops(&mut result, &original, &body, 1.0, 5), 0);
+        assert_eq!(guard_pops(&mut result, &original, &body, 1.0, 5, &[]), 0);
         assert_eq!(result, original);
     }
 }

@@ -6,7 +6,8 @@
 //! [`BodyFrame::plane`] coordinates, file units).
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
-use mosum_motion::{DVec3, Motion, world_points_all, world_positions_all};
+use mosum_motion::kinematics::pose;
+use mosum_motion::{DVec3, Motion, world_positions_all};
 use serde::{Deserialize, Serialize};
 
 /// World positions of every joint at every frame of a motion.
@@ -28,11 +29,22 @@ impl JointPositions {
         }
     }
 
-    /// Forward kinematics with every End Site as one more point after the joints (see
-    /// [`mosum_motion::world_points_all`]): for steps, where a turned foot's toe tip counts.
-    pub fn compute_with_end_sites(motion: &Motion) -> JointPositions {
-        let positions = world_points_all(motion);
-        let num_joints = positions.len() / motion.num_frames().max(1);
+    /// Forward kinematics with the End Sites of `tips` (joint indices; those without an End
+    /// Site add nothing) as more points after the joints: for steps, where a turned foot's toe
+    /// tip counts.
+    pub fn compute_with_end_sites(motion: &Motion, tips: &[usize]) -> JointPositions {
+        let sites: Vec<usize> = tips
+            .iter()
+            .copied()
+            .filter(|&j| j < motion.num_joints() && motion.skeleton().joint(j).end_site.is_some())
+            .collect();
+        let num_joints = motion.num_joints() + sites.len();
+        let mut positions = Vec::with_capacity(motion.num_frames() * num_joints);
+        for frame in 0..motion.num_frames() {
+            let pose = pose(motion, frame);
+            positions.extend_from_slice(&pose.positions);
+            positions.extend(sites.iter().filter_map(|&j| pose.end_site(motion, j)));
+        }
         JointPositions { num_frames: motion.num_frames(), num_joints, positions }
     }
 
@@ -55,6 +67,25 @@ impl JointPositions {
     pub fn frame(&self, frame: usize) -> &[DVec3] {
         &self.positions[frame * self.num_joints..(frame + 1) * self.num_joints]
     }
+}
+
+/// The joints in the subtrees of the foot joints (themselves included) that end in an End Site:
+/// the toe tips whose steps the pop guard also watches.
+pub fn foot_tips(motion: &Motion, feet: &FootJoints) -> Vec<usize> {
+    let skeleton = motion.skeleton();
+    let mut tips = Vec::new();
+    let mut stack: Vec<usize> = feet.joints.iter().map(|f| f.joint).collect();
+    while let Some(joint) = stack.pop() {
+        if joint >= motion.num_joints() || tips.contains(&joint) {
+            continue;
+        }
+        if skeleton.joint(joint).end_site.is_some() {
+            tips.push(joint);
+        }
+        stack.extend_from_slice(skeleton.children(joint));
+    }
+    tips.sort_unstable();
+    tips
 }
 
 /// Foot sliding: the mean horizontal speed of the foot joints over the frame steps `t -> t + 1`

@@ -251,7 +251,9 @@ pub fn clean_up_keeping(
             0
         };
     let frames_unpopped = if config.guard_pops {
-        guard::guard_pops(result, &translated, body, source.largest_tip_jump, ease_frames.max(2))
+        let tips = measure::foot_tips(result, feet);
+        let radius = ease_frames.max(2);
+        guard::guard_pops(result, &translated, body, source.largest_tip_jump, radius, &tips)
     } else {
         0
     };

@@ -76,8 +76,8 @@ pub struct SourceStats {
     pub foot_sliding: Option<f64>,
     /// [`measure::largest_jump`] of the source, body heights.
     pub largest_jump: f64,
-    /// The same with the End Sites counted too (toe and finger tips), body heights: the limit
-    /// of the clean-up's pop guard.
+    /// The same with the End Sites of the feet counted too ([`measure::foot_tips`]), body
+    /// heights: the limit of the clean-up's pop guard.
     pub largest_tip_jump: f64,
     /// [`measure::mean_joint_speed`] of the source, body heights per second.
     pub mean_joint_speed: Option<f64>,
@@ -120,7 +120,7 @@ impl SourceStats {
             foot_sliding: measure::foot_sliding(&positions, body, feet, contacts, frame_time_secs),
             largest_jump: measure::largest_jump(&positions, body),
             largest_tip_jump: measure::largest_jump(
-                &JointPositions::compute_with_end_sites(source),
+                &JointPositions::compute_with_end_sites(source, &measure::foot_tips(source, feet)),
                 body,
             ),
             mean_joint_speed: measure::mean_joint_speed(&positions, body, frame_time_secs),
