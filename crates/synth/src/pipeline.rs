@@ -698,6 +698,14 @@ fn speed_checked(
                         PatchConfig { init: patch::PatchInit::Planned, ..patch_config.clone() };
                     ("from a speed-balanced plan", config, Some(planned))
                 }
+                Alternative::Chunks => {
+                    let init =
+                        patch::PatchInit::SpeedKeeping { chunk_frames: speed_check::CHUNK_FRAMES };
+                    if patch_config.init == init {
+                        continue;
+                    }
+                    ("from 1 s chunks", PatchConfig { init, ..patch_config.clone() }, None)
+                }
             };
             let mut report = |p: Progress| {
                 progress(Progress { stage: "patch synthesis (speed check)", fraction: p.fraction })

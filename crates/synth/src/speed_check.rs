@@ -11,7 +11,9 @@
 //! *Measured here* (`mosum eval`, joint speed over the source's, 0.5x, first candidate ->
 //! alpha 1): cmu_martial_04 1.11 -> 0.99, pirouette 1.09 -> 0.95, formats/A_test 1.24 -> 0.90,
 //! test_mocapbank 1.61 -> 1.24; but 01_03 1.05 -> 1.14 and Jackson 0.91 -> 0.87: neither
-//! setting is better everywhere, hence a check instead of a new default.
+//! setting is better everywhere, hence a check instead of a new default. From a speed-balanced
+//! plan: dancing41-1 0.93 -> 1.01, Jackson 0.91 -> 0.95; from 1 s chunks: Boxing_Toes 0.86 ->
+//! 0.92.
 
 use serde::Serialize;
 
@@ -72,10 +74,17 @@ pub(crate) enum Alternative {
     /// The other initialization: a speed-balanced plan for a summary (which starts from the
     /// plain resample), the plain resample for an expansion (which starts from a plan).
     OtherInit,
+    /// One-second chunks played in order at their own speed, every other one skipped or each
+    /// repeated as the length asks ([`crate::patch::PatchInit::SpeedKeeping`]).
+    Chunks,
 }
 
 /// The alternatives, in the order they are synthesized.
-pub(crate) const ALTERNATIVES: [Alternative; 2] = [Alternative::Alpha1, Alternative::OtherInit];
+pub(crate) const ALTERNATIVES: [Alternative; 3] =
+    [Alternative::Alpha1, Alternative::OtherInit, Alternative::Chunks];
+
+/// Chunk length (frames of the ~30 fps synthesis rate) of [`Alternative::Chunks`].
+pub(crate) const CHUNK_FRAMES: usize = 30;
 
 /// Measures motions against one source: mean joint speed (at the input's rate and, above
 /// [`MAX_NATIVE_FPS`], at [`SYNTHESIS_FPS`] too) and largest joint step.
