@@ -57,6 +57,7 @@ fn row(binary: &str, clip: &Path, method: &str, scale: &str, dir: &Path) -> Resu
         serde_json::from_slice(&eval.stdout).map_err(|e| e.to_string())?;
     let distinctive = &report["distinctive"];
     let physical = &report["physical"];
+    let own = if physical["own_rate"].is_null() { physical } else { &physical["own_rate"] };
     let cells = [
         cell(distinctive["intact"].as_f64()),
         cell(distinctive["mean_appearances"].as_f64()),
@@ -67,6 +68,9 @@ fn row(binary: &str, clip: &Path, method: &str, scale: &str, dir: &Path) -> Resu
         cell(number(physical, "joint_speed")),
         cell(number(physical, "matched_speed")),
         cell(number(physical, "drift")),
+        // At the input's own rate (the comparison runs at 30 fps above 40 fps).
+        cell(number(own, "joint_speed")),
+        cell(number(own, "largest_jump")),
     ];
     Ok(cells.join(" | "))
 }
@@ -87,9 +91,9 @@ fn main() {
     let word = std::env::args().skip(1).find(|a| !a.starts_with('-'));
     println!(
         "| clip | method | length | intact | appears | coverage | sliding | jerk | jump | speed \
-         | matched | drift |"
+         | matched | drift | speed, own fps | jump, own fps |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for clip in CLIPS.iter().filter(|c| word.as_ref().is_none_or(|w| c.contains(w.as_str()))) {
         let path = data.join(clip);
         let name =

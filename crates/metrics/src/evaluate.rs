@@ -18,7 +18,7 @@ use crate::error::{Clip, MetricsError};
 use crate::grid::DiagonalScan;
 use crate::matching::WindowMatches;
 use crate::order::spearman;
-use crate::physical::{Measured, PhysicalMeasures};
+use crate::physical::{Measured, OwnRate, PhysicalMeasures};
 use crate::pose::PoseFeatures;
 use crate::report::{ClipInfo, Distinctive, DistinctiveWindow, Evaluation, Tiling};
 use crate::warp::TimeWarp;
@@ -84,7 +84,7 @@ pub fn evaluate(
     }
 
     let matched = warp.path();
-    let physical = PhysicalMeasures::measure(
+    let mut physical = PhysicalMeasures::measure(
         &Measured { motion: &source_c, positions: &source_positions },
         &Measured { motion: &result_c, positions: &result_positions },
         &body,
@@ -92,6 +92,11 @@ pub fn evaluate(
         &matched,
         &config.contacts,
     )?;
+    if source_c.frame_time_secs() != source.frame_time_secs()
+        && source.frame_time_secs() == result.frame_time_secs()
+    {
+        physical.own_rate = Some(OwnRate::measure(source, result, &body));
+    }
     let output_times: Vec<f64> = (0..matched.len()).map(|t| t as f64).collect();
     let matched_times: Vec<f64> = matched.iter().map(|&k| k as f64).collect();
     let order = spearman(&output_times, &matched_times);

@@ -46,5 +46,5 @@ pub mod warp;
 pub use config::MetricsConfig;
 pub use error::{Clip, MetricsError};
 pub use evaluate::evaluate;
-pub use physical::{Comparison, PhysicalMeasures};
+pub use physical::{Comparison, OwnRate, PhysicalMeasures};
 pub use report::{ClipInfo, Distinctive, DistinctiveWindow, Evaluation, Tiling};

@@ -69,6 +69,42 @@ pub struct PhysicalMeasures {
     pub matched_speed: Comparison,
     /// Furthest planar root distance from the source's mean root position, body heights.
     pub drift: Comparison,
+    /// The largest jump and the joint speed again at the input's own frame rate, when the
+    /// comparison ran at another (inputs above `max_fps`): a check at the file's own rate also
+    /// sees the capture's motion between the comparison's samples, which a result synthesized
+    /// at 30 fps may lack (or add).
+    #[serde(default)]
+    pub own_rate: Option<OwnRate>,
+}
+
+/// [`PhysicalMeasures::own_rate`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OwnRate {
+    /// The input's frame rate, frames per second.
+    pub fps: f64,
+    /// Largest displacement of any joint between two consecutive frames, body heights.
+    pub largest_jump: Comparison,
+    /// Mean speed of all joints, body heights per second.
+    pub joint_speed: Comparison,
+}
+
+impl OwnRate {
+    /// Measures `source` and `result` (same skeleton topology, same frame time) at their own
+    /// frame rate in the body frame `body`.
+    pub(crate) fn measure(source: &Motion, result: &Motion, body: &BodyFrame) -> OwnRate {
+        let frame_time = source.frame_time_secs();
+        let (a, b) = (JointPositions::compute(source), JointPositions::compute(result));
+        let jump = |p: &JointPositions| (p.num_frames() > 1).then(|| largest_jump(p, body));
+        OwnRate {
+            fps: source.fps(),
+            largest_jump: Comparison::new(jump(&a), jump(&b)),
+            joint_speed: Comparison::new(
+                mean_joint_speed(&a, body, frame_time),
+                mean_joint_speed(&b, body, frame_time),
+            ),
+        }
+    }
 }
 
 impl PhysicalMeasures {
@@ -105,6 +141,7 @@ impl PhysicalMeasures {
                 matched_speed(result.positions, &every_frame, body, frame_time),
             ),
             drift: both(&drift),
+            own_rate: None,
         })
     }
 }

@@ -148,7 +148,7 @@ impl Evaluation {
         };
         let window = fmt_secs(c.window_secs);
         let d = &self.distinctive;
-        let rows: Vec<[String; 4]> = vec![
+        let mut rows: Vec<[String; 4]> = vec![
             [
                 "frames".into(),
                 format!("{} -> {}", self.source.num_frames, self.result.num_frames),
@@ -274,6 +274,21 @@ impl Evaluation {
                 "output time vs matched source time (1 = order kept, -1 = reversed)".into(),
             ],
         ];
+        if let Some(own) = &p.own_rate {
+            let at = format!("at {:.0} fps", own.fps);
+            rows.push([
+                format!("largest jump, {at}"),
+                compare(&own.largest_jump, 4),
+                "bh".into(),
+                "the same at the input's own frame rate".into(),
+            ]);
+            rows.push([
+                format!("joint speed, {at}"),
+                compare(&own.joint_speed, 3),
+                "bh/s".into(),
+                "the same at the input's own frame rate".into(),
+            ]);
+        }
         render(&["metric", "value", "unit", "meaning"], &rows)
     }
 }

@@ -213,3 +213,22 @@ fn mismatched_or_short_motions_are_errors() {
     let bad = MetricsConfig { window_secs: 0.0, ..MetricsConfig::default() };
     assert!(matches!(evaluate(&s, &s, &bad), Err(MetricsError::Config { .. })));
 }
+
+#[test]
+fn a_fast_input_is_also_measured_at_its_own_rate() {
+    let s = source();
+    assert!(eval(&s, &s).physical.own_rate.is_none(), "30 fps is the comparison rate");
+    let fine = mosum_motion::resample::resample_to_frame_time(&s, 1.0 / 120.0).unwrap();
+    // A result that shakes between the 30 fps samples: every other 120 fps frame nudged.
+    let shaken =
+        shifted(&fine, |f| if f % 2 == 1 { DVec3::new(0.05, 0.0, 0.0) } else { DVec3::ZERO });
+    let e = eval(&fine, &shaken);
+    let own = e.physical.own_rate.expect("measured at 120 fps");
+    assert!((own.fps - 120.0).abs() < 1e-6);
+    let (at_30, at_120) = (ratio(e.physical.joint_speed.ratio), ratio(own.joint_speed.ratio));
+    assert!(at_120 > at_30 + 0.05, "the shake shows at 120 fps: {at_30} vs {at_120}");
+    let same = eval(&fine, &fine).physical.own_rate.unwrap();
+    assert!((ratio(same.joint_speed.ratio) - 1.0).abs() < 1e-9);
+    assert!((ratio(same.largest_jump.ratio) - 1.0).abs() < 1e-9);
+    assert!(e.table().contains("at 120 fps"));
+}
