@@ -72,15 +72,46 @@ pub(crate) fn expand(
             energy: &loop_energy,
             slack: config.weights.slack + lambda.abs() * mean_energy,
         };
+        let mean_of = |counts: &[usize]| {
+            let (mut sum, mut frames) = (once, playable as f64);
+            for ((l, &m), e) in loops.iter().zip(counts).zip(&loop_energy) {
+                sum += m as f64 * e;
+                frames += (m * l.range.len()) as f64;
+            }
+            sum / frames.max(1.0)
+        };
+        // Replays that can take the slack alone leave the first pass at speed 1 (every source
+        // window then plays once exactly; see `slack`): their tighter bounds are preferred
+        // unless the wider ones balance the speed better by more than half the tolerance.
+        // *Measured here* (2x content): cmu/01_03 coverage 0.96 -> 1.00 and joint speed 0.88
+        // -> 0.95, formats/Jackson coverage 0.93 -> 0.95; 2x patch: cmu_salsa_10 coverage 0.92
+        // -> 1.00.
+        let tight = (
+            ((wanted as f64 / (1.0 + slack)).ceil() as usize).max(low),
+            ((wanted as f64 / (1.0 - slack)).floor() as usize).min(high),
+        );
         let mut cap = config.max_replays;
         loop {
-            if let Some(counts) = knapsack(&loops, &prices, cap, low, high, wanted) {
-                let (mut sum, mut frames) = (once, playable as f64);
-                for ((l, &m), e) in loops.iter().zip(&counts).zip(&loop_energy) {
-                    sum += m as f64 * e;
-                    frames += (m * l.range.len()) as f64;
+            let wide = knapsack(&loops, &prices, cap, low, high, wanted).map(|c| {
+                let mean = mean_of(&c);
+                (c, mean)
+            });
+            let narrow = (tight.0 <= tight.1)
+                .then(|| knapsack(&loops, &prices, cap, tight.0, tight.1, wanted))
+                .flatten()
+                .map(|c| {
+                    let mean = mean_of(&c);
+                    (c, mean)
+                });
+            let found = match (narrow, wide) {
+                (Some(n), Some(w)) if n.1.abs() > w.1.abs() + 0.5 * config.speed_tolerance => {
+                    Some(w)
                 }
-                return Ok(Some(((counts, cap), sum / frames.max(1.0))));
+                (Some(n), _) => Some(n),
+                (None, w) => w,
+            };
+            if let Some((counts, mean)) = found {
+                return Ok(Some(((counts, cap), mean)));
             }
             if cap * shortest > high + shortest {
                 return Ok(None);
