@@ -252,13 +252,17 @@ mod tests {
         out
     }
 
-    #[test]
-    fn a_copied_stretch_comes_back_exactly_at_the_input_rate() {
-        let input = wobbly_120();
-        let internal = resample_to_frame_time(&input, 1.0 / 30.0).unwrap();
-        // The "method" plays internal frames 100..200, then jumps to 400..450.
-        let times: Vec<f64> = (100..200).chain(400..450).map(f64::from).collect();
-        let synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
+    /// The 120 fps round trip of the tests: `input` down to 30 fps, a "method" that plays the
+    /// internal frames `times` (then edited by `edit`), back up to 120 fps (4 output frames per
+    /// synthesized one), restored. Returns (output before restoring, output, what restore said).
+    fn round_trip(
+        input: &Motion,
+        times: Vec<f64>,
+        edit: impl FnOnce(&mut Motion),
+    ) -> (Motion, Motion, Restored) {
+        let internal = resample_to_frame_time(input, 1.0 / 30.0).unwrap();
+        let mut synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
+        edit(&mut synthesized);
         let out_len = 4 * times.len() - 3;
         let out_times: Vec<f64> = (0..out_len).map(|j| j as f64 / 4.0).collect();
         let mut output = apply_to_motion(&TimeMap::new(out_times.clone()), &synthesized)
@@ -267,7 +271,7 @@ mod tests {
             .unwrap();
         let before = output.clone();
         let sources = Sources {
-            input: &input,
+            input,
             internal: &internal,
             stride: 4.0,
             synthesized: &synthesized,
@@ -275,6 +279,15 @@ mod tests {
             up: DVec3::Y,
         };
         let restored = restore(&mut output, sources, &out_times);
+        (before, output, restored)
+    }
+
+    #[test]
+    fn a_copied_stretch_comes_back_exactly_at_the_input_rate() {
+        let input = wobbly_120();
+        // The "method" plays internal frames 100..200, then jumps to 400..450.
+        let times: Vec<f64> = (100..200).chain(400..450).map(f64::from).collect();
+        let (before, output, restored) = round_trip(&input, times, |_| {});
         // Well inside the first stretch: exact copies of input frames 400 + j.
         for j in [40usize, 100, 200, 300] {
             let source = 400 + j;
@@ -302,29 +315,14 @@ mod tests {
             let wobble = DQuat::from_rotation_z(0.04 * (frame as f64 * 2.3).sin());
             input.set_rotation(frame, 0, wobble * input.rotation(frame, 0));
         }
-        let internal = resample_to_frame_time(&input, 1.0 / 30.0).unwrap();
         let times: Vec<f64> = (100..200).map(f64::from).collect();
-        let mut synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
         // The piece is placed turned by 90 degrees about up.
         let turn = DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
-        for k in 0..synthesized.num_frames() {
-            synthesized.set_rotation(k, 0, turn * synthesized.rotation(k, 0));
-        }
-        let out_len = 4 * times.len() - 3;
-        let out_times: Vec<f64> = (0..out_len).map(|j| j as f64 / 4.0).collect();
-        let mut output = apply_to_motion(&TimeMap::new(out_times.clone()), &synthesized)
-            .unwrap()
-            .with_frame_time(input.frame_time_secs())
-            .unwrap();
-        let sources = Sources {
-            input: &input,
-            internal: &internal,
-            stride: 4.0,
-            synthesized: &synthesized,
-            synthesized_times: &times,
-            up: DVec3::Y,
-        };
-        let restored = restore(&mut output, sources, &out_times);
+        let (_, output, restored) = round_trip(&input, times, |synthesized| {
+            for k in 0..synthesized.num_frames() {
+                synthesized.set_rotation(k, 0, turn * synthesized.rotation(k, 0));
+            }
+        });
         for j in [40usize, 101, 202, 303] {
             let source = 400 + j;
             assert!(restored.faithful[j], "frame {j}");
@@ -342,30 +340,15 @@ mod tests {
     #[test]
     fn frames_that_do_not_copy_the_source_get_its_texture() {
         let input = wobbly_120();
-        let internal = resample_to_frame_time(&input, 1.0 / 30.0).unwrap();
         let times: Vec<f64> = (100..200).map(f64::from).collect();
-        let mut synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
+        let out_len = 4 * times.len() - 3;
         // Not a copy: every frame's joint 3 is bent a little further (a polished stretch).
         let bend = DQuat::from_rotation_z(0.1);
-        for k in 0..synthesized.num_frames() {
-            synthesized.set_rotation(k, 3, bend * synthesized.rotation(k, 3));
-        }
-        let out_len = 4 * times.len() - 3;
-        let out_times: Vec<f64> = (0..out_len).map(|j| j as f64 / 4.0).collect();
-        let mut output = apply_to_motion(&TimeMap::new(out_times.clone()), &synthesized)
-            .unwrap()
-            .with_frame_time(input.frame_time_secs())
-            .unwrap();
-        let before = output.clone();
-        let sources = Sources {
-            input: &input,
-            internal: &internal,
-            stride: 4.0,
-            synthesized: &synthesized,
-            synthesized_times: &times,
-            up: DVec3::Y,
-        };
-        let restored = restore(&mut output, sources, &out_times);
+        let (before, output, restored) = round_trip(&input, times, |synthesized| {
+            for k in 0..synthesized.num_frames() {
+                synthesized.set_rotation(k, 3, bend * synthesized.rotation(k, 3));
+            }
+        });
         assert!(restored.faithful.iter().all(|f| !f), "nothing is a copy");
         let frames = 8..out_len - 8;
         let source = 400 + frames.start..400 + frames.end;

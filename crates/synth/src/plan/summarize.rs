@@ -107,7 +107,7 @@ pub(crate) fn summarize_dropping(
             return Ok(Some((route.clone(), energy)));
         }
         let found =
-            summarize_at(context, &protected, &forbidden, target, Pins::default(), config, lambda)?;
+            summarize(context, &protected, &forbidden, target, Pins::default(), config, lambda)?;
         Ok(found.map(|r| {
             let energy = balance::played_energy(&context.energy, &r);
             (r, energy)
@@ -123,7 +123,7 @@ fn try_summary(
     config: &PlanConfig,
 ) -> Result<Option<Route>, PlanError> {
     let (protected, forbidden) = (protection.protected_mask(), protection.forbidden_mask());
-    summarize(context, &protected, &forbidden, target, Pins::default(), config)
+    summarize(context, &protected, &forbidden, target, Pins::default(), config, config.weights.calm)
 }
 
 /// Summaries of long clips in bounded memory and linear time: the clip is cut into spans of
@@ -275,7 +275,7 @@ fn summarize_span(
         if protected.iter().filter(|p| **p).count() > share {
             return Ok(None);
         }
-        summarize(sub, protected, forbidden, share, pins, config)
+        summarize(sub, protected, forbidden, share, pins, config, config.weights.calm)
     };
     // A dropped segment's frames leave the span's share (the caller passes them on).
     let mut share = share;
@@ -535,22 +535,9 @@ fn forbidden_runs(sums: &[f64]) -> Vec<Range<usize>> {
 }
 
 /// The cheapest summary of `target` frames, or `None` if none exists; `pins` force it to start
-/// at frame 0 or end at the last frame.
+/// at frame 0 or end at the last frame. Each common frame played costs `calm` times its energy
+/// (the configured calm weight, or the speed balance's `lambda`).
 fn summarize(
-    context: &Context,
-    protected: &[bool],
-    forbidden: &[bool],
-    target: usize,
-    pins: Pins,
-    config: &PlanConfig,
-) -> Result<Option<Route>, PlanError> {
-    let calm = config.weights.calm;
-    summarize_at(context, protected, forbidden, target, pins, config, calm)
-}
-
-/// [`summarize`] with `calm` in place of the configured calm weight: each common frame played
-/// costs `calm` times its energy (the speed balance's `lambda`).
-fn summarize_at(
     context: &Context,
     protected: &[bool],
     forbidden: &[bool],

@@ -393,16 +393,22 @@ fn played_energy(plan: &Plan, energy: &[f64]) -> f64 {
     sum / count.max(1) as f64
 }
 
+/// The mean played energy of the demo's plan of `target` frames with nothing protected, at the
+/// speed balance's `tolerance`; checks the plan's length and its reported speed.
+fn balanced_energy(f: &Fixture, tolerance: f64, target: usize) -> f64 {
+    let context = Context::new(&input(f, &[], &[]), &PlanConfig::default()).unwrap();
+    let config = PlanConfig { speed_tolerance: tolerance, ..PlanConfig::default() };
+    let plan = plan(&input(f, &[], &[]), target, &config).unwrap();
+    assert_eq!(plan.pieces.iter().map(|p| p.frames).sum::<usize>(), target);
+    let energy = played_energy(&plan, &context.energy);
+    assert!((plan.played_speed - 1.0 - energy).abs() < 1e-9);
+    energy
+}
+
 #[test]
 fn expansion_speed_balance_brings_the_played_speed_toward_the_source() {
     let f = fixture();
-    let context = Context::new(&input(f, &[], &[]), &PlanConfig::default()).unwrap();
-    let energy = |tolerance: f64, target: usize| {
-        let config = PlanConfig { speed_tolerance: tolerance, ..PlanConfig::default() };
-        let plan = plan(&input(f, &[], &[]), target, &config).unwrap();
-        assert_eq!(plan.pieces.iter().map(|p| p.frames).sum::<usize>(), target);
-        played_energy(&plan, &context.energy)
-    };
+    let energy = |tolerance: f64, target: usize| balanced_energy(f, tolerance, target);
     // The demo's loops are already within the default 3 % (the plan is then left alone); a
     // tight tolerance must move the replays' mix toward the source's mean speed (to under 0.6
     // of the unbalanced distance: the replays' preference for taking the whole slack leaves
@@ -420,14 +426,7 @@ fn expansion_speed_balance_brings_the_played_speed_toward_the_source() {
 #[test]
 fn summary_speed_balance_brings_the_played_speed_toward_the_source() {
     let f = fixture();
-    let context = Context::new(&input(f, &[], &[]), &PlanConfig::default()).unwrap();
-    let energy = |tolerance: f64, target: usize| {
-        let config = PlanConfig { speed_tolerance: tolerance, ..PlanConfig::default() };
-        let plan = plan(&input(f, &[], &[]), target, &config).unwrap();
-        assert_eq!(plan.pieces.iter().map(|p| p.frames).sum::<usize>(), target);
-        assert!((plan.played_speed - 1.0 - played_energy(&plan, &context.energy)).abs() < 1e-9);
-        played_energy(&plan, &context.energy)
-    };
+    let energy = |tolerance: f64, target: usize| balanced_energy(f, tolerance, target);
     // Nothing protected: the summary picks what it cuts by transition cost and its small calm
     // weight, which on the demo favours calm material; a tight balance must move the played mix
     // toward the source's mean speed, and a plan already within the tolerance is left alone.
