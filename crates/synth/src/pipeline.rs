@@ -135,7 +135,6 @@ pub enum RetimeError {
     /// An impossible shape (a bug, reported rather than panicking).
     #[error("internal error: {0}")]
     Internal(&'static str),
-
     /// A synthesizing method from another crate ([`retime_external`]) failed.
     #[error("{method}")]
     External {

@@ -214,6 +214,60 @@ fn windows_played_whole(plan: &Plan, windows: &[SourceWindow], frames: usize) ->
         .count()
 }
 
+/// Re-planning with less protection for speed (see [`ContentConfig::speed_goal`]).
+struct SpeedRelax<'a> {
+    input: PlanInput<'a>,
+    target: usize,
+    windows: &'a [SourceWindow],
+    goal: f64,
+}
+
+impl SpeedRelax<'_> {
+    /// Plans `target` with each of `tiers` (protections, most first) at each of `configs`, and
+    /// moves from (`plan`, `protected`) to a plan whose played speed lies nearer 1 by at least
+    /// [`SPEED_STEP`] and that plays at least as many distinctive windows whole as `plan`; stops
+    /// once within the goal. Protection that fills the target with the clip's liveliest stretch
+    /// (or leaves only calm material to repeat) plays faster or slower on average than the
+    /// source: the parts outside the distinctive windows go first.
+    fn run(
+        &self,
+        mut plan: Plan,
+        mut protected: Vec<ScoredRange>,
+        tiers: &[Vec<ScoredRange>],
+        configs: &[&PlanConfig],
+    ) -> Result<(Plan, Vec<ScoredRange>), RetimeError> {
+        let frames = self.input.motion.num_frames();
+        let whole = windows_played_whole(&plan, self.windows, frames);
+        let first = configs.first().copied();
+        let tries = tiers.iter().flat_map(|ranges| configs.iter().map(move |&c| (ranges, c)));
+        for (ranges, plan_config) in tries {
+            if ranges.is_empty() || (*ranges == protected && Some(plan_config) == first) {
+                continue;
+            }
+            let input = PlanInput { protected: ranges, ..self.input };
+            let tried = match plan::plan(&input, self.target, plan_config) {
+                Ok(tried) => tried,
+                Err(
+                    plan::PlanError::Infeasible { .. }
+                    | plan::PlanError::TooShort { .. }
+                    | plan::PlanError::TooLarge { .. },
+                ) => continue,
+                Err(error) => return Err(error.into()),
+            };
+            let nearer =
+                (tried.played_speed - 1.0).abs() + SPEED_STEP < (plan.played_speed - 1.0).abs();
+            if nearer && windows_played_whole(&tried, self.windows, frames) >= whole {
+                plan = tried;
+                protected = ranges.clone();
+                if (plan.played_speed - 1.0).abs() <= self.goal {
+                    break;
+                }
+            }
+        }
+        Ok((plan, protected))
+    }
+}
+
 /// Converts user ranges (input frames or seconds) to frames of the analysed motion.
 fn user_ranges(ranges: &[UserRange], input_fps: f64, fps: f64, frames: usize) -> Vec<Range<usize>> {
     ranges
@@ -497,51 +551,24 @@ pub(crate) fn retime_content(
     let Some((mut plan, mut protected, _)) = best else {
         return Err(RetimeError::NoPlan(failures.join("; ")));
     };
-    // Speed: protection that fills the target with the clip's liveliest stretch (or leaves only
-    // calm material to repeat) plays it faster or slower on average than the source. Give up
-    // the protection outside the distinctive windows, step by step, while that brings the played
-    // speed nearer 1 and keeps every distinctive window whole that was.
-    let protected_all = protected.clone();
     if config.speed_goal > 0.0 && (plan.played_speed - 1.0).abs() > config.speed_goal && !large {
         let windows_only = protect::windows_only(&windows, frames);
         let chunked_windows_only = protect::chunked_windows_only(&windows, frames, fps);
-        let whole = windows_played_whole(&plan, &windows, frames);
-        let before = plan.played_speed;
         let tiers = [
-            &protected_all,
-            &unique_only,
-            &chunked_unique_only,
-            &windows_only,
-            &chunked_windows_only,
+            protected.clone(),
+            unique_only,
+            chunked_unique_only,
+            windows_only,
+            chunked_windows_only,
         ];
-        let tries = tiers.iter().flat_map(|&ranges| [(ranges, &config.plan), (ranges, &loose)]);
-        for (ranges, plan_config) in tries {
-            if ranges.is_empty() || (*ranges == protected && plan_config == &config.plan) {
-                continue;
-            }
-            let tried =
-                match plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config) {
-                    Ok(tried) => tried,
-                    Err(
-                        plan::PlanError::Infeasible { .. }
-                        | plan::PlanError::TooShort { .. }
-                        | plan::PlanError::TooLarge { .. },
-                    ) => continue,
-                    Err(error) => return Err(error.into()),
-                };
-            let nearer =
-                (tried.played_speed - 1.0).abs() + SPEED_STEP < (plan.played_speed - 1.0).abs();
-            if nearer && windows_played_whole(&tried, &windows, frames) >= whole {
-                plan = tried;
-                protected = ranges.clone();
-                if (plan.played_speed - 1.0).abs() <= config.speed_goal {
-                    break;
-                }
-            }
-        }
+        let configs = [&config.plan, &loose];
+        let before = plan.played_speed;
+        let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
+        (plan, protected) = relaxed.run(plan, protected, &tiers, &configs)?;
         if plan.played_speed != before {
             failures.push(format!(
-                "protection outside the distinctive windows given up: played speed {:.2} instead of {before:.2}",
+                "protection outside the distinctive windows given up: played speed {:.2} \
+                 instead of {before:.2}",
                 plan.played_speed
             ));
         }
