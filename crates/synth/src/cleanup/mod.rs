@@ -253,7 +253,14 @@ pub fn clean_up_keeping(
     let frames_unpopped = if config.guard_pops {
         let tips = measure::foot_tips(result, feet);
         let radius = ease_frames.max(2);
-        guard::guard_pops(result, &translated, body, source.largest_tip_jump, radius, &tips)
+        guard::guard_pops(
+            result,
+            &translated,
+            body,
+            source.largest_tip_jump.max(source.largest_jump),
+            radius,
+            &tips,
+        )
     } else {
         0
     };

@@ -77,7 +77,9 @@ pub struct SourceStats {
     /// [`measure::largest_jump`] of the source, body heights.
     pub largest_jump: f64,
     /// The same with the End Sites of the feet counted too ([`measure::foot_tips`]), body
-    /// heights: the limit of the clean-up's pop guard.
+    /// heights: the limit of the clean-up's pop guard (0 when read from a report written
+    /// before it existed).
+    #[serde(default)]
     pub largest_tip_jump: f64,
     /// [`measure::mean_joint_speed`] of the source, body heights per second.
     pub mean_joint_speed: Option<f64>,
