@@ -3,10 +3,11 @@
 //! completeness weight in ways no setting controls. GenMM's completeness term (Li et al. 2023,
 //! section 4) pulls every source patch into the result; a summary has room for only some, and
 //! the calm ones, which resemble each other, are the ones left out: the result is livelier than
-//! the clip. So for a summary the pipeline measures the finished result's mean joint speed (after the
-//! clean-up, at the input's frame rate) and, when it is off by more than [`TOLERANCE`],
-//! synthesizes and finishes the alternatives (alpha 1, the other initialization) and keeps the
-//! candidate nearest the source's speed (not in GenMM).
+//! the clip. So for a summary the pipeline measures the finished result's mean joint speed
+//! (after the clean-up, at the input's frame rate and, above 40 fps, at 30 fps too) and, when
+//! it is off by more than [`TOLERANCE`], synthesizes and finishes the alternatives (alpha 1,
+//! the other initialization, 1 s chunks) and keeps the candidate nearest the source's speed
+//! whose largest step is no larger (not in GenMM).
 //!
 //! *Measured here* (`mosum eval`, joint speed over the source's, 0.5x, first candidate ->
 //! alpha 1): cmu_martial_04 1.11 -> 0.99, pirouette 1.09 -> 0.95, formats/A_test 1.24 -> 0.90,
