@@ -319,8 +319,20 @@ fn synthesize(
     watch.lap("resample input");
     let features = encode(internal, &config.features)?;
     watch.lap("encode");
-    let post =
-        Post { motion, internal, stride, target, internal_target, features: &features, config };
+    let meta = features.meta();
+    let source_contacts =
+        Contacts::compute(motion, &meta.body, &meta.feet, &ContactConfig::default())?;
+    let stats = SourceStats::measure(motion, &meta.body, &meta.feet, &source_contacts);
+    let post = Post {
+        motion,
+        internal,
+        stride,
+        target,
+        internal_target,
+        features: &features,
+        stats: &stats,
+        config,
+    };
     let mut checked: Option<Finished> = None;
     let synthesized = match &config.method {
         _ if external.is_some() => {
@@ -341,9 +353,14 @@ fn synthesize(
                 progress,
             )?;
             watch.lap("synthesize");
-            let run = PatchRun { post: &post, seed: config.seed };
-            let (kept, finished) =
-                speed_checked(first, &run, patch_config, planned.as_deref(), &mut watch, progress)?;
+            let (kept, finished) = speed_checked(
+                first,
+                &post,
+                patch_config,
+                planned.as_deref(),
+                &mut watch,
+                progress,
+            )?;
             checked = Some(finished);
             kept
         }
@@ -421,6 +438,8 @@ struct Post<'a> {
     target: usize,
     internal_target: usize,
     features: &'a FeatureMatrix,
+    /// The clean-up's measures of the input, taken once for every candidate.
+    stats: &'a SourceStats,
     config: &'a RetimeConfig,
 }
 
@@ -439,7 +458,8 @@ impl Post<'_> {
         synthesized: &Synthesized,
         mut watch: Option<&mut Stopwatch>,
     ) -> Result<Finished, RetimeError> {
-        let Post { motion, internal, stride, target, internal_target, features, config } = *self;
+        let Post { motion, internal, stride, target, internal_target, features, stats, config } =
+            *self;
         // Back to exactly `target` frames at the input's frame time.
         let last = internal_target.saturating_sub(1) as f64;
         let out_map = TimeMap::new((0..target).map(|j| (j as f64 / stride).min(last)).collect());
@@ -478,15 +498,12 @@ impl Post<'_> {
         if let Some(watch) = watch.as_deref_mut() {
             watch.lap("resample output");
         }
-        let source_contacts =
-            Contacts::compute(motion, &meta.body, &meta.feet, &ContactConfig::default())?;
-        let stats = SourceStats::measure(motion, &meta.body, &meta.feet, &source_contacts);
         let cleanup = clean_up_keeping(
             &mut output,
             &contacts,
             &meta.body,
             &meta.feet,
-            &stats,
+            stats,
             &config.cleanup,
             // Content plans keep stretches of the source on purpose: the clean-up leaves them as
             // they are. A patch result's copies are incidental and its root needs the full
@@ -577,9 +594,9 @@ const PLANNED_MAX_SPEED_ERROR: f64 = 0.06;
 
 /// Source times (frames of `motion`) of an exact-length plan of `target` frames with nothing
 /// protected, for [`patch::PatchInit::Planned`], or of a loop chain ([`plan::loop_chain`]) when
-/// the clip's cut points allow no plan; `None` for a summary (unless `summaries`), or when the plan cannot play at
-/// the source's mean joint speed (within [`PLANNED_MAX_SPEED_ERROR`]), and the synthesis then
-/// starts from the plain resample.
+/// the clip's cut points allow no plan; `None` for a summary (unless `summaries`), or when the
+/// plan cannot play at the source's mean joint speed (within [`PLANNED_MAX_SPEED_ERROR`]), and
+/// the synthesis then starts from the plain resample.
 fn planned_times(
     motion: &Motion,
     body: &BodyFrame,
@@ -640,12 +657,6 @@ fn synthesize_patch(
     })
 }
 
-/// What every patch candidate of one retiming shares.
-struct PatchRun<'a> {
-    post: &'a Post<'a>,
-    seed: u64,
-}
-
 /// The patch method's speed check for summaries (see [`speed_check`]): `first` (synthesized with
 /// `patch_config`, from the source times `first_planned` when given) is finished and kept when
 /// its mean joint speed is within the tolerance of the input's; otherwise the alternatives are
@@ -653,13 +664,12 @@ struct PatchRun<'a> {
 /// gets the first candidate's stages and one "speed check" lap for the alternatives.
 fn speed_checked(
     first: Synthesized,
-    run: &PatchRun<'_>,
+    post: &Post<'_>,
     patch_config: &PatchConfig,
     first_planned: Option<&[f64]>,
     watch: &mut Stopwatch,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(Synthesized, Finished), RetimeError> {
-    let post = run.post;
     let finished = post.finish(&first, Some(&mut *watch))?;
     let tolerance = patch_config.speed_check;
     let noisy = matches!(patch_config.init, patch::PatchInit::Noisy { .. });
@@ -667,7 +677,8 @@ fn speed_checked(
     // Summaries only: expansions start from a speed-balanced plan, and on hands/leapmotion at
     // 2x the check traded the share of the clip shown (0.96 -> 0.46) for speed (0.56 -> 0.67).
     let summary = post.internal_target < post.internal.num_frames();
-    let meter = SpeedMeter::new(post.motion, body).filter(|_| tolerance > 0.0 && !noisy && summary);
+    let meter = SpeedMeter::new(post.motion, body, post.stats)
+        .filter(|_| tolerance > 0.0 && !noisy && summary);
     let Some(meter) = meter else { return Ok((first, finished)) };
     let name = if first_planned.is_some() { "as configured, from a plan" } else { "as configured" };
     let mut candidates = vec![meter.measure(name, &finished.output)];
@@ -713,7 +724,7 @@ fn speed_checked(
                 post.features,
                 post.internal_target,
                 &config,
-                run.seed,
+                post.config.seed,
                 planned.as_deref(),
                 &mut report,
             )?;

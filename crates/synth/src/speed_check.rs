@@ -22,8 +22,8 @@ use mosum_features::BodyFrame;
 use mosum_motion::Motion;
 use mosum_motion::resample::resample_to_frame_time;
 
-use crate::cleanup::JointPositions;
 use crate::cleanup::measure::{largest_jump, mean_joint_speed};
+use crate::cleanup::{JointPositions, SourceStats};
 use crate::pipeline::{MAX_NATIVE_FPS, SYNTHESIS_FPS};
 
 /// Default share by which a result's mean joint speed may differ from its source's before the
@@ -113,15 +113,18 @@ fn resampled_speed_of(motion: &Motion, body: &BodyFrame) -> Option<f64> {
 }
 
 impl<'a> SpeedMeter<'a> {
-    /// A meter for results of `source` (at its frame rate); `None` when the source has no
+    /// A meter for results of `source` (at its frame rate) from the clean-up's measures of it
+    /// (`stats`: its mean joint speed and largest step); `None` when the source has no
     /// measurable motion (fewer than 2 frames, or no joint moves).
-    pub(crate) fn new(source: &Motion, body: &'a BodyFrame) -> Option<SpeedMeter<'a>> {
-        let frame_time = source.frame_time_secs();
-        let positions = JointPositions::compute(source);
-        let speed = mean_joint_speed(&positions, body, frame_time).filter(|s| *s > 0.0)?;
+    pub(crate) fn new(
+        source: &Motion,
+        body: &'a BodyFrame,
+        stats: &SourceStats,
+    ) -> Option<SpeedMeter<'a>> {
+        let speed = stats.mean_joint_speed.filter(|s| *s > 0.0)?;
         let resampled_speed = resampled_speed_of(source, body).filter(|s| *s > 0.0);
-        let jump = largest_jump(&positions, body);
-        Some(SpeedMeter { body, frame_time, speed, resampled_speed, jump })
+        let frame_time = source.frame_time_secs();
+        Some(SpeedMeter { body, frame_time, speed, resampled_speed, jump: stats.largest_jump })
     }
 
     /// `motion`'s (at the source's frame rate) speeds and largest step over the source's,
