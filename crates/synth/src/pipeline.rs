@@ -18,7 +18,7 @@ use mosum_motion::{Motion, MotionError};
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::{CleanupConfig, CleanupError, CleanupReport, SourceStats, clean_up_keeping};
-use crate::content::{ContentConfig, ContentReport, PolishConfig, retime_content};
+use crate::content::{ContentConfig, ContentReport, PolishConfig, polished_plan, retime_content};
 use crate::detail;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
@@ -592,11 +592,29 @@ fn synthesize_external(
 /// only calm loops, say) is not used.
 const PLANNED_MAX_SPEED_ERROR: f64 = 0.06;
 
-/// Source times (frames of `motion`) of an exact-length plan of `target` frames with nothing
-/// protected, for [`patch::PatchInit::Planned`], or of a loop chain ([`plan::loop_chain`]) when
-/// the clip's cut points allow no plan; `None` for a summary (unless `summaries`), or when the
-/// plan cannot play at the source's mean joint speed (within [`PLANNED_MAX_SPEED_ERROR`]), and
-/// the synthesis then starts from the plain resample.
+/// An exact-length plan of `target` frames of `motion` with nothing protected, its played speed
+/// balanced towards the source's (`PlanConfig::speed_tolerance`), or a loop chain
+/// ([`plan::loop_chain`], and then `true`) when the clip's cut points allow no plan; `None`
+/// when neither exists.
+fn balanced_plan(motion: &Motion, body: &BodyFrame, target: usize) -> Option<(plan::Plan, bool)> {
+    let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
+    let config = PlanConfig::default();
+    let (plan, chain) = match plan::plan(&input, target, &config) {
+        Ok(plan) => (plan, false),
+        // No loop plan at all (a clip of a few seconds, no good cut points): the clip once and
+        // one loop replayed at speed 1. *Measured here* at 2x, joint speed over the source's,
+        // from the plain resample: formats/Brekel (4 s) 0.81 -> 0.98 and its coverage 0.40 ->
+        // 0.98, formats/bvh_example (2.5 s) coverage 0.70 -> 1.00; on hand clips the synthesis
+        // still drifts to calm poses (hands/leapmotion 0.65 -> 0.56).
+        Err(_) => (plan::loop_chain(&input, target, &config).ok()?, true),
+    };
+    (plan.time_map().len() == target).then_some((plan, chain))
+}
+
+/// Source times (frames of `motion`) of [`balanced_plan`], for [`patch::PatchInit::Planned`];
+/// `None` for a summary (unless `summaries`), or when the plan cannot play at the source's mean
+/// joint speed (within [`PLANNED_MAX_SPEED_ERROR`]), and the synthesis then starts from the plain
+/// resample.
 fn planned_times(
     motion: &Motion,
     body: &BodyFrame,
@@ -610,20 +628,9 @@ fn planned_times(
     if target < motion.num_frames() && !summaries {
         return None;
     }
-    let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
-    let config = PlanConfig::default();
-    let plan = match plan::plan(&input, target, &config) {
-        Ok(plan) if (plan.played_speed - 1.0).abs() <= PLANNED_MAX_SPEED_ERROR => plan,
-        Ok(_) => return None,
-        // No loop plan at all (a clip of a few seconds, no good cut points): the clip once and
-        // one loop replayed at speed 1. *Measured here* at 2x, joint speed over the source's,
-        // from the plain resample: formats/Brekel (4 s) 0.81 -> 0.98 and its coverage 0.40 ->
-        // 0.98, formats/bvh_example (2.5 s) coverage 0.70 -> 1.00; on hand clips the synthesis
-        // still drifts to calm poses (hands/leapmotion 0.65 -> 0.56).
-        Err(_) => plan::loop_chain(&input, target, &config).ok()?,
-    };
-    let times = plan.time_map().times().to_vec();
-    (times.len() == target).then_some(times)
+    let (plan, chain) = balanced_plan(motion, body, target)?;
+    ((plan.played_speed - 1.0).abs() <= PLANNED_MAX_SPEED_ERROR || chain)
+        .then(|| plan.time_map().times().to_vec())
 }
 
 fn synthesize_patch(
@@ -657,6 +664,21 @@ fn synthesize_patch(
     })
 }
 
+/// `plan` of `features` as [`Alternative::Plan`] plays it: its source frames, seams crossfaded
+/// and polished (the content method's polish, nothing protected).
+fn polished(features: &FeatureMatrix, plan: &plan::Plan) -> Result<Synthesized, RetimeError> {
+    let (matrix, stats) = polished_plan(features, plan, &[], &PolishConfig::default())?;
+    Ok(Synthesized {
+        motion: decode(&matrix)?,
+        contacts: decode_contacts(&matrix),
+        times: plan.time_map(),
+        patch_stats: Some(stats),
+        content: None,
+        fallback: None,
+        speed_check: None,
+    })
+}
+
 /// The patch method's speed check for summaries (see [`speed_check`]): `first` (synthesized with
 /// `patch_config`, from the source times `first_planned` when given) is finished and kept when
 /// its mean joint speed is within the tolerance of the input's; otherwise the alternatives are
@@ -674,17 +696,27 @@ fn speed_checked(
     let tolerance = patch_config.speed_check;
     let noisy = matches!(patch_config.init, patch::PatchInit::Noisy { .. });
     let body = &post.features.meta().body;
-    // Summaries only: expansions start from a speed-balanced plan, and on hands/leapmotion at
-    // 2x the check traded the share of the clip shown (0.96 -> 0.46) for speed (0.56 -> 0.67).
+    // Expansions try the plan alone: the other syntheses on hands/leapmotion at 2x traded the
+    // share of the clip shown (0.96 -> 0.46) for speed (0.56 -> 0.67), and a plan of an
+    // expansion plays every source frame.
     let summary = post.internal_target < post.internal.num_frames();
-    let meter = SpeedMeter::new(post.motion, body, post.stats)
-        .filter(|_| tolerance > 0.0 && !noisy && summary);
+    let meter =
+        SpeedMeter::new(post.motion, body, post.stats).filter(|_| tolerance > 0.0 && !noisy);
     let Some(meter) = meter else { return Ok((first, finished)) };
     let name = if first_planned.is_some() { "as configured, from a plan" } else { "as configured" };
-    let mut candidates = vec![meter.measure(name, &finished.output)];
+    let mut candidates =
+        vec![meter.measure(name, &finished.output, finished.cleanup.root_drift_after)];
     let mut results = vec![(first, finished)];
     if !speed_check::within(&candidates[0], tolerance) {
-        for alternative in speed_check::ALTERNATIVES {
+        let balanced = balanced_plan(post.internal, body, post.internal_target);
+        let balanced_times = balanced
+            .as_ref()
+            .filter(|(plan, _)| (plan.played_speed - 1.0).abs() <= PLANNED_MAX_SPEED_ERROR)
+            .map(|(plan, _)| plan.time_map().times().to_vec());
+        let alternatives = speed_check::ALTERNATIVES
+            .iter()
+            .filter(|&&a| summary || matches!(a, Alternative::Plan | Alternative::Chunks));
+        for &alternative in alternatives {
             let (name, config, planned) = match alternative {
                 Alternative::Alpha1 if patch_config.alpha < 1.0 => {
                     let config = PatchConfig { alpha: 1.0, ..patch_config.clone() };
@@ -699,11 +731,7 @@ fn speed_checked(
                     ("plain resample", config, None)
                 }
                 Alternative::OtherInit => {
-                    let Some(planned) =
-                        planned_times(post.internal, body, post.internal_target, true)
-                    else {
-                        continue;
-                    };
+                    let Some(planned) = balanced_times.clone() else { continue };
                     let config =
                         PatchConfig { init: patch::PatchInit::Planned, ..patch_config.clone() };
                     ("from a speed-balanced plan", config, Some(planned))
@@ -715,6 +743,18 @@ fn speed_checked(
                         continue;
                     }
                     ("from 1 s chunks", PatchConfig { init, ..patch_config.clone() }, None)
+                }
+                Alternative::Plan => {
+                    let Some((plan, _)) = &balanced else { continue };
+                    let result = polished(post.features, plan)?;
+                    let finished = post.finish(&result, None)?;
+                    candidates.push(meter.measure(
+                        speed_check::PLAN_NAME,
+                        &finished.output,
+                        finished.cleanup.root_drift_after,
+                    ));
+                    results.push((result, finished));
+                    continue;
                 }
             };
             let mut report = |p: Progress| {
@@ -729,7 +769,11 @@ fn speed_checked(
                 &mut report,
             )?;
             let finished = post.finish(&result, None)?;
-            candidates.push(meter.measure(name, &finished.output));
+            candidates.push(meter.measure(
+                name,
+                &finished.output,
+                finished.cleanup.root_drift_after,
+            ));
             results.push((result, finished));
         }
         watch.lap("speed check");

@@ -33,6 +33,12 @@ pub const TOLERANCE: f64 = 0.05;
 /// Least gain (in `|ln(speed ratio)|`) for which an alternative replaces the first candidate.
 const MIN_GAIN: f64 = 0.02;
 
+/// Root drift (over the source's) that an alternative may reach when the first candidate's is
+/// smaller. *Measured here*: a plan of the middle of cmu_05_20_daz (4-9 s, a dancer who walks
+/// forward, turns and walks back) cut the turn away and walked on out of the source's range
+/// (1.64) at the source's speed (0.98).
+const DRIFT_LIMIT: f64 = 1.2;
+
 /// One synthesized candidate, measured.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Candidate {
@@ -47,6 +53,9 @@ pub struct Candidate {
     pub speed_ratio_resampled: Option<f64>,
     /// Its largest frame-to-frame joint step over the source's.
     pub jump_ratio: f64,
+    /// Its root's furthest planar distance from the source's mean root position over the
+    /// source's (the clean-up's `root_drift_after`), when measured.
+    pub drift_ratio: Option<f64>,
 }
 
 impl Candidate {
@@ -78,11 +87,19 @@ pub(crate) enum Alternative {
     /// One-second chunks played in order at their own speed, every other one skipped or each
     /// repeated as the length asks ([`crate::patch::PatchInit::SpeedKeeping`]).
     Chunks,
+    /// No synthesis: a plan with nothing protected whose played speed the planner balanced
+    /// ([`crate::plan::PlanConfig::speed_tolerance`]), its seams crossfaded and polished as the
+    /// content method's are. Where every synthesis settles on the clip's liveliest material, the
+    /// plan still chooses the material by its speed.
+    Plan,
 }
 
+/// The report's name of [`Alternative::Plan`].
+pub(crate) const PLAN_NAME: &str = "a speed-balanced plan, polished at its seams";
+
 /// The alternatives, in the order they are synthesized.
-pub(crate) const ALTERNATIVES: [Alternative; 3] =
-    [Alternative::Alpha1, Alternative::OtherInit, Alternative::Chunks];
+pub(crate) const ALTERNATIVES: [Alternative; 4] =
+    [Alternative::Alpha1, Alternative::OtherInit, Alternative::Chunks, Alternative::Plan];
 
 /// Chunk length (frames of the ~30 fps synthesis rate) of [`Alternative::Chunks`].
 pub(crate) const CHUNK_FRAMES: usize = 30;
@@ -129,7 +146,12 @@ impl<'a> SpeedMeter<'a> {
 
     /// `motion`'s (at the source's frame rate) speeds and largest step over the source's,
     /// named `name`.
-    pub(crate) fn measure(&self, name: &str, motion: &Motion) -> Candidate {
+    pub(crate) fn measure(
+        &self,
+        name: &str,
+        motion: &Motion,
+        drift_ratio: Option<f64>,
+    ) -> Candidate {
         let positions = JointPositions::compute(motion);
         let speed = mean_joint_speed(&positions, self.body, self.frame_time).unwrap_or(0.0);
         let resampled = self
@@ -141,6 +163,7 @@ impl<'a> SpeedMeter<'a> {
             speed_ratio: speed / self.speed,
             speed_ratio_resampled: resampled,
             jump_ratio: if self.jump > 0.0 { jump / self.jump } else { 1.0 },
+            drift_ratio,
         }
     }
 }
@@ -154,13 +177,15 @@ pub(crate) fn within(first: &Candidate, tolerance: f64) -> bool {
 
 /// The index of the candidate to keep: the one of least speed error (the larger
 /// `|ln(speed ratio)|` of the two rates) among those whose largest step is no larger than the
-/// first's (or the source's, if larger), when it gains at least [`MIN_GAIN`] over the first;
-/// else 0.
+/// first's (or the source's, if larger) and whose root drifts no further than the first's (or
+/// [`DRIFT_LIMIT`], if further), when it gains at least [`MIN_GAIN`] over the first; else 0.
 pub(crate) fn choose(candidates: &[Candidate]) -> usize {
     let Some(first) = candidates.first() else { return 0 };
     let jump_limit = first.jump_ratio.max(1.0);
+    let drift_limit = first.drift_ratio.unwrap_or(0.0).max(DRIFT_LIMIT);
+    let steady = |c: &Candidate| c.drift_ratio.is_none_or(|d| d <= drift_limit);
     let best = (1..candidates.len())
-        .filter(|&i| candidates[i].jump_ratio <= jump_limit)
+        .filter(|&i| candidates[i].jump_ratio <= jump_limit && steady(&candidates[i]))
         .min_by(|&a, &b| candidates[a].error().total_cmp(&candidates[b].error()));
     match best {
         Some(i) if candidates[i].error() + MIN_GAIN < first.error() => i,
@@ -173,7 +198,13 @@ mod tests {
     use super::*;
 
     fn candidate(speed_ratio: f64, jump_ratio: f64) -> Candidate {
-        Candidate { name: String::new(), speed_ratio, speed_ratio_resampled: None, jump_ratio }
+        Candidate {
+            name: String::new(),
+            speed_ratio,
+            speed_ratio_resampled: None,
+            jump_ratio,
+            drift_ratio: None,
+        }
     }
 
     #[test]
@@ -188,6 +219,21 @@ mod tests {
         assert_eq!(choose(&[candidate(1.0, 0.9)]), 0);
         assert_eq!(choose(&[]), 0);
         assert!(within(&candidate(1.04, 2.0), 0.05) && !within(&candidate(0.94, 0.5), 0.05));
+    }
+
+    #[test]
+    fn an_alternative_that_drifts_away_is_not_taken() {
+        let drifting = |speed: f64, drift: f64| Candidate {
+            drift_ratio: Some(drift),
+            ..candidate(speed, 0.9)
+        };
+        // Nearest the source's speed, but its root leaves the source's range: the next one.
+        let candidates = [drifting(1.24, 1.0), drifting(0.98, 1.64), drifting(1.1, 1.1)];
+        assert_eq!(choose(&candidates), 2);
+        // Up to the limit, or to the first's own drift, is allowed.
+        assert_eq!(choose(&[drifting(1.24, 1.0), drifting(0.98, DRIFT_LIMIT)]), 1);
+        assert_eq!(choose(&[drifting(1.24, 2.0), drifting(0.98, 1.9)]), 1);
+        assert_eq!(choose(&[drifting(1.24, 2.0), drifting(0.98, 2.1)]), 0);
     }
 
     #[test]

@@ -4,14 +4,17 @@
 //! more frames. No new pose is made up: the region plays the same poses, in the same order and
 //! the same total time, at an even pace (arc-length re-parametrization, the largest joint move
 //! per frame standing in for the arc length). The region grows until the pace is below the
-//! limit, up to [`MAX_RADIUS_SECS`] on each side.
+//! limit, up to [`MAX_RADIUS_SECS`] on each side. The End Sites count as points too: a wrist
+//! that turns at once moves the hand's tip most (*measured here*: sub-clips of Boxing_Toes and
+//! A_test expanded 2x stepped a hand's End Site 1.03-1.09 times the source's largest step of
+//! any point, their joints below it).
 
 use mosum_features::BodyFrame;
 use mosum_motion::Motion;
 use mosum_motion::resample::sample;
 
 use crate::cleanup::guard::steps;
-use crate::cleanup::measure::JointPositions;
+use crate::cleanup::measure::{JointPositions, end_site_joints};
 
 /// Largest half-width of an evened region, seconds.
 pub(super) const MAX_RADIUS_SECS: f64 = 0.4;
@@ -87,9 +90,9 @@ fn retime_region(motion: &mut Motion, snapshot: &Motion, steps: &[f64], start: u
     }
 }
 
-/// Evens out every frame step of `motion` larger than `limit_body_heights` body heights (see
-/// the module docs), leaving frames marked in `keep` (one per frame, or empty) alone. Returns
-/// the number of frames re-timed.
+/// Evens out every frame step of `motion` (its joints and End Sites) larger than
+/// `limit_body_heights` body heights (see the module docs), leaving frames marked in `keep` (one
+/// per frame, or empty) alone. Returns the number of frames re-timed.
 pub(crate) fn even_out_jumps(
     motion: &mut Motion,
     body: &BodyFrame,
@@ -103,8 +106,9 @@ pub(crate) fn even_out_jumps(
     }
     let max_radius = ((MAX_RADIUS_SECS / motion.frame_time_secs()).round() as usize).max(2);
     let mut changed = vec![false; n];
+    let sites = end_site_joints(motion);
     for _ in 0..PASSES {
-        let steps = steps(&JointPositions::compute(motion));
+        let steps = steps(&JointPositions::compute_with_end_sites(motion, &sites));
         let snapshot = motion.clone();
         let mut any = false;
         let mut next_free = 1;

@@ -69,6 +69,11 @@ impl JointPositions {
     }
 }
 
+/// Every joint that ends in an End Site (the tips of the fingers, toes and head), ascending.
+pub fn end_site_joints(motion: &Motion) -> Vec<usize> {
+    (0..motion.num_joints()).filter(|&j| motion.skeleton().joint(j).end_site.is_some()).collect()
+}
+
 /// The joints in the subtrees of the foot joints (themselves included) that end in an End Site:
 /// the toe tips whose steps the pop guard also watches.
 pub fn foot_tips(motion: &Motion, feet: &FootJoints) -> Vec<usize> {

@@ -81,6 +81,11 @@ pub struct SourceStats {
     /// before it existed).
     #[serde(default)]
     pub largest_tip_jump: f64,
+    /// The same with every End Site counted ([`measure::end_site_joints`]), body heights: the
+    /// limit of the clean-up's evening of pops (0 when read from a report written before it
+    /// existed, and the joints' limit is used).
+    #[serde(default)]
+    pub largest_point_jump: f64,
     /// [`measure::mean_joint_speed`] of the source, body heights per second.
     pub mean_joint_speed: Option<f64>,
 }
@@ -123,6 +128,10 @@ impl SourceStats {
             largest_jump: measure::largest_jump(&positions, body),
             largest_tip_jump: measure::largest_jump(
                 &JointPositions::compute_with_end_sites(source, &measure::foot_tips(source, feet)),
+                body,
+            ),
+            largest_point_jump: measure::largest_jump(
+                &JointPositions::compute_with_end_sites(source, &measure::end_site_joints(source)),
                 body,
             ),
             mean_joint_speed: measure::mean_joint_speed(&positions, body, frame_time_secs),

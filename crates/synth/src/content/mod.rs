@@ -393,6 +393,47 @@ fn crossfade_seams(planned: &mut [f32], source: MatrixRef<'_>, plan: &Plan) {
     }
 }
 
+/// The features of `plan` (over `features`, the source's at the synthesis rate): its source
+/// frames with every seam crossfaded ([`crossfade_seams`]), then polished by nearest-patch
+/// search and blend with `polish` within its seam radius of every seam, fading out towards
+/// frames that show a `protected` source frame (which keep the plan's features). Shape
+/// (`plan.target_frames`, channels).
+pub(crate) fn polished_plan(
+    features: &FeatureMatrix,
+    plan: &Plan,
+    protected: &[ScoredRange],
+    polish: &PolishConfig,
+) -> Result<(FeatureMatrix, PatchStats), RetimeError> {
+    let times = plan.time_map();
+    let source = MatrixRef::new(features.data(), features.num_channels())
+        .ok_or(RetimeError::Internal("feature matrix shape"))?;
+    let mut planned = times.apply(source);
+    crossfade_seams(&mut planned, source, plan);
+    let initial = MatrixRef::new(&planned, features.num_channels())
+        .ok_or(RetimeError::Internal("plan matrix shape"))?;
+    let polish_config = PatchConfig {
+        patch_size: polish.patch_size,
+        alpha: polish.alpha,
+        iterations_per_level: polish.iterations,
+        search: SearchMode::default(),
+        keep_ends: false,
+        ..PatchConfig::default()
+    };
+    let refined = patch::refine(source, initial, times.times(), &polish_config, &mut |_| {})?;
+    let radius = (polish.seam_radius_secs / features.meta().frame_time_secs).round() as usize;
+    let weights = polish_weights(plan, &times, protected, radius);
+    let cols = features.num_channels();
+    for (frame, &w) in weights.iter().enumerate() {
+        if w > 0.0 {
+            let row = frame * cols..(frame + 1) * cols;
+            for (m, &r) in planned[row.clone()].iter_mut().zip(&refined.data[row]) {
+                *m += (r - *m) * w;
+            }
+        }
+    }
+    Ok((features.with_data(times.len(), planned)?, refined.stats))
+}
+
 /// Runs the content-aware method on `motion` (already at the synthesis rate) to `target`
 /// frames. `input_fps` is the frame rate of the user's file, for `--keep`/`--drop` in frames.
 pub(crate) fn retime_content(
@@ -579,35 +620,8 @@ pub(crate) fn retime_content(
     }
     progress(Progress { stage: "polish", fraction: 0.5 });
     let (result, contacts, polish) = if config.polish.enabled {
-        let source = MatrixRef::new(features.data(), features.num_channels())
-            .ok_or(RetimeError::Internal("feature matrix shape"))?;
-        let mut planned = times.apply(source);
-        crossfade_seams(&mut planned, source, &plan);
-        let initial = MatrixRef::new(&planned, features.num_channels())
-            .ok_or(RetimeError::Internal("plan matrix shape"))?;
-        let polish_config = PatchConfig {
-            patch_size: config.polish.patch_size,
-            alpha: config.polish.alpha,
-            iterations_per_level: config.polish.iterations,
-            search: SearchMode::default(),
-            keep_ends: false,
-            ..PatchConfig::default()
-        };
-        let refined = patch::refine(source, initial, times.times(), &polish_config, &mut |_| {})?;
-        let radius = (config.polish.seam_radius_secs * fps).round() as usize;
-        let weights = polish_weights(&plan, &times, &protected, radius);
-        let cols = features.num_channels();
-        let mut mixed = planned.clone();
-        for (frame, &w) in weights.iter().enumerate() {
-            if w > 0.0 {
-                let row = frame * cols..(frame + 1) * cols;
-                for (m, &r) in mixed[row.clone()].iter_mut().zip(&refined.data[row]) {
-                    *m += (r - *m) * w;
-                }
-            }
-        }
-        let matrix = features.with_data(target, mixed)?;
-        (decode(&matrix)?, decode_contacts(&matrix), Some(refined.stats))
+        let (features, stats) = polished_plan(features, &plan, &protected, &config.polish)?;
+        (decode(&features)?, decode_contacts(&features), Some(stats))
     } else {
         let rendered = plan::render(&plan, motion, body)?;
         let source_contacts = decode_contacts(features);
