@@ -110,3 +110,51 @@ fn a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed() 
     assert!((now - chosen.speed_ratio_resampled.unwrap()).abs() < 1e-9);
     assert!((was - first.speed_ratio_resampled.unwrap()).abs() < 1e-9);
 }
+
+/// The patch method's result at `scale` of `motion` with the speed check on, and the check.
+fn checked_patch(motion: &Motion, scale: f64) -> mosum_synth::speed_check::SpeedCheck {
+    let config = RetimeConfig::new(TargetLength::Scale(scale), Method::Patch(Default::default()));
+    let result = retime(motion, &config, None, &mut |_| {}).unwrap();
+    let expected = (motion.num_frames() as f64 * scale).round() as usize;
+    assert_eq!(result.motion.num_frames(), expected);
+    let check = result.speed_check.expect("the check ran");
+    eprintln!("{}", serde_json::to_string(&check).unwrap());
+    check
+}
+
+#[test]
+fn a_summary_that_every_synthesis_plays_too_fast_keeps_a_balanced_plan() {
+    let test = "a_summary_that_every_synthesis_plays_too_fast_keeps_a_balanced_plan";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/ballet.bvh") else { return };
+    // Seconds 15-27 of the ballet (24 fps): measured here, every synthesis of its 0.5x summary
+    // plays at 1.13-1.17 of its speed, the plan at 0.96.
+    let whole = load(&path);
+    let frames: Vec<usize> = (360..648).collect();
+    let motion = whole.select_frames(&frames);
+    let check = checked_patch(&motion, 0.5);
+    let plan = check.candidates.iter().position(|c| c.name.contains("plan, polished"));
+    assert_eq!(Some(check.chosen), plan, "{check:?}");
+    let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
+    assert!(first.speed_ratio > 1.1, "{first:?}");
+    assert!((chosen.speed_ratio - 1.0).abs() < 0.08, "{chosen:?}");
+    assert!(chosen.jump_ratio <= first.jump_ratio.max(1.0));
+}
+
+#[test]
+fn an_expansion_that_plays_too_slowly_is_checked_too() {
+    let test = "an_expansion_that_plays_too_slowly_is_checked_too";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
+    // Seconds 5-11 (its end) of the martial arts clip (120 fps): measured here, its 2x expansion plays
+    // at 0.59 of its speed, from 1 s chunks at 0.79.
+    let whole = load(&path);
+    let frames: Vec<usize> = (600..whole.num_frames()).collect();
+    let motion = whole.select_frames(&frames);
+    let check = checked_patch(&motion, 2.0);
+    // Expansions try only the alternatives that play every part of the clip.
+    assert!(
+        check.candidates[1..].iter().all(|c| c.name.contains("chunks") || c.name.contains("plan"))
+    );
+    let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
+    assert!(first.speed_ratio < 0.9 && check.chosen > 0, "{check:?}");
+    assert!(chosen.speed_ratio > first.speed_ratio + 0.1, "{chosen:?}");
+}

@@ -180,4 +180,29 @@ mod tests {
             assert_eq!(popped.frame_rotations(frame), untouched.frame_rotations(frame));
         }
     }
+
+    #[test]
+    fn a_tip_that_pops_while_every_joint_stays_is_spread_too() {
+        let source = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&source, &BodyConfig::default()).unwrap();
+        let sites = end_site_joints(&source);
+        let points = |m: &Motion| JointPositions::compute_with_end_sites(m, &sites);
+        let limit = largest_jump(&points(&source), &body);
+        // A hand turned half a turn at once from frame 100 on: only its End Site moves.
+        let hand = (0..source.num_joints())
+            .find(|&j| source.skeleton().joint(j).name == "RightHand")
+            .unwrap();
+        assert!(sites.contains(&hand));
+        let mut popped = source.select_frames(&(0..200).collect::<Vec<_>>());
+        let turn = mosum_motion::DQuat::from_rotation_z(std::f64::consts::PI * 0.9);
+        for frame in 100..200 {
+            popped.set_rotation(frame, hand, popped.rotation(frame, hand) * turn);
+        }
+        let joints = largest_jump(&JointPositions::compute(&popped), &body);
+        let before = largest_jump(&points(&popped), &body);
+        assert!(joints <= limit && before > 1.5 * limit, "{joints} {before} {limit}");
+        assert!(even_out_jumps(&mut popped, &body, limit, &[]) > 0);
+        let after = largest_jump(&points(&popped), &body);
+        assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
+    }
 }
