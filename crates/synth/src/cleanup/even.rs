@@ -13,7 +13,6 @@ use mosum_features::BodyFrame;
 use mosum_motion::Motion;
 use mosum_motion::resample::sample;
 
-use crate::cleanup::guard::steps;
 use crate::cleanup::measure::{JointPositions, end_site_joints};
 
 /// Largest half-width of an evened region, seconds.
@@ -90,25 +89,48 @@ fn retime_region(motion: &mut Motion, snapshot: &Motion, steps: &[f64], start: u
     }
 }
 
-/// Evens out every frame step of `motion` (its joints and End Sites) larger than
-/// `limit_body_heights` body heights (see the module docs), leaving frames marked in `keep` (one
-/// per frame, or empty) alone. Returns the number of frames re-timed.
+/// Steps into each frame as shares of their limits: the larger of the joints' largest move over
+/// `joint_limit` and the End Sites' largest move over `site_limit` (file units); shape
+/// (num_frames,), 0 for frame 0.
+fn relative_steps(motion: &Motion, sites: &[usize], joint_limit: f64, site_limit: f64) -> Vec<f64> {
+    let joints = motion.num_joints();
+    let points = JointPositions::compute_with_end_sites(motion, sites);
+    let mut out = vec![0.0; points.num_frames()];
+    for (frame, step) in out.iter_mut().enumerate().skip(1) {
+        let moves = points.frame(frame - 1).iter().zip(points.frame(frame));
+        *step = moves
+            .enumerate()
+            .map(|(point, (a, b))| {
+                (*b - *a).length() / if point < joints { joint_limit } else { site_limit }
+            })
+            .fold(0.0, f64::max);
+    }
+    out
+}
+
+/// Evens out every frame step of `motion` where a joint moves further than `joint_limit` or an
+/// End Site further than `site_limit` (body heights; see the module docs), leaving frames marked
+/// in `keep` (one per frame, or empty) alone. Returns the number of frames re-timed.
 pub(crate) fn even_out_jumps(
     motion: &mut Motion,
     body: &BodyFrame,
-    limit_body_heights: f64,
+    joint_limit: f64,
+    site_limit: f64,
     keep: &[bool],
 ) -> usize {
     let n = motion.num_frames();
-    let limit = limit_body_heights * body.body_height;
-    if n < 3 || !(limit.is_finite() && limit > 0.0) {
+    let (joint_limit, site_limit) = (joint_limit * body.body_height, site_limit * body.body_height);
+    let valid = |limit: f64| limit.is_finite() && limit > 0.0;
+    if n < 3 || !valid(joint_limit) || !valid(site_limit) {
         return 0;
     }
+    // Steps are shares of their limits from here on.
+    let limit = 1.0;
     let max_radius = ((MAX_RADIUS_SECS / motion.frame_time_secs()).round() as usize).max(2);
     let mut changed = vec![false; n];
     let sites = end_site_joints(motion);
     for _ in 0..PASSES {
-        let steps = steps(&JointPositions::compute_with_end_sites(motion, &sites));
+        let steps = relative_steps(motion, &sites, joint_limit, site_limit);
         let snapshot = motion.clone();
         let mut any = false;
         let mut next_free = 1;
@@ -155,7 +177,7 @@ mod tests {
         let before = largest_jump(&JointPositions::compute(&popped), &body);
         assert!(before > 1.5 * limit, "the splice should pop: {before} vs {limit}");
         let untouched = popped.clone();
-        let changed = even_out_jumps(&mut popped, &body, limit, &[]);
+        let changed = even_out_jumps(&mut popped, &body, limit, limit, &[]);
         let after = largest_jump(&JointPositions::compute(&popped), &body);
         assert!(changed > 0);
         assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
@@ -175,7 +197,7 @@ mod tests {
         let untouched = popped.clone();
         let mut keep = vec![false; 200];
         keep[100..].fill(true);
-        even_out_jumps(&mut popped, &body, limit, &keep);
+        even_out_jumps(&mut popped, &body, limit, limit, &keep);
         for frame in 100..200 {
             assert_eq!(popped.frame_rotations(frame), untouched.frame_rotations(frame));
         }
@@ -188,6 +210,7 @@ mod tests {
         let sites = end_site_joints(&source);
         let points = |m: &Motion| JointPositions::compute_with_end_sites(m, &sites);
         let limit = largest_jump(&points(&source), &body);
+        let joint_limit = largest_jump(&JointPositions::compute(&source), &body);
         // A hand turned half a turn at once from frame 100 on: only its End Site moves.
         let hand = (0..source.num_joints())
             .find(|&j| source.skeleton().joint(j).name == "RightHand")
@@ -200,8 +223,8 @@ mod tests {
         }
         let joints = largest_jump(&JointPositions::compute(&popped), &body);
         let before = largest_jump(&points(&popped), &body);
-        assert!(joints <= limit && before > 1.5 * limit, "{joints} {before} {limit}");
-        assert!(even_out_jumps(&mut popped, &body, limit, &[]) > 0);
+        assert!(joints <= joint_limit && before > 1.5 * limit, "{joints} {before} {limit}");
+        assert!(even_out_jumps(&mut popped, &body, joint_limit, limit, &[]) > 0);
         let after = largest_jump(&points(&popped), &body);
         assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
     }

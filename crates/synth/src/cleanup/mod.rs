@@ -202,9 +202,12 @@ pub fn clean_up_keeping(
     }
     check_shapes(result, contacts, feet, source)?;
     let before = measures(result, contacts, body, feet, source);
-    let even_limit = source.largest_point_jump.max(source.largest_jump);
-    let frames_evened =
-        if config.even_pops { even::even_out_jumps(result, body, even_limit, keep) } else { 0 };
+    let site_limit = source.largest_point_jump.max(source.largest_jump);
+    let frames_evened = if config.even_pops {
+        even::even_out_jumps(result, body, source.largest_jump, site_limit, keep)
+    } else {
+        0
+    };
     let translation = match config.translation {
         TranslationMode::Auto => match source.kind {
             MotionKind::InPlace => TranslationMode::InPlace,
@@ -244,7 +247,7 @@ pub fn clean_up_keeping(
     // it along the pinned poses first, and fade the pins back only where that is not enough.
     let frames_evened = frames_evened
         + if config.even_pops && config.pin_feet {
-            even::even_out_jumps(result, body, even_limit, keep)
+            even::even_out_jumps(result, body, source.largest_jump, site_limit, keep)
         } else {
             0
         };
