@@ -217,7 +217,16 @@ pub fn clean_up_keeping(
     };
     let frames_translated = match translation {
         TranslationMode::InPlace => translation::in_place(result, body, source, keep),
-        TranslationMode::Locomotion => translation::locomotion(result, body, source, keep),
+        TranslationMode::Locomotion => {
+            let travelled = translation::locomotion(result, body, source, keep);
+            let summary = result.num_frames() as f64 * result.frame_time_secs()
+                < source.num_frames as f64 * source.frame_time_secs;
+            if summary {
+                travelled.max(translation::clamp_to_range(result, body, source, keep))
+            } else {
+                travelled
+            }
+        }
         TranslationMode::Auto | TranslationMode::Off => 0,
     };
     let ease_frames = config.ease_frames(result.frame_time_secs());

@@ -482,3 +482,36 @@ fn far_apart_kept_stretches_of_one_contact_run_are_capped_each_on_its_own() {
         }
     }
 }
+
+/// A locomotion summary that cut the source's turn away and walks on out of its range is held
+/// inside it (the soft clamp's 1.1x); an expansion is left to travel.
+#[test]
+fn a_locomotion_summary_stays_inside_the_source_range() {
+    let demo = Setup::demo();
+    let n = demo.motion.num_frames();
+    let step = 0.4 * demo.body.body_height * demo.motion.frame_time_secs();
+    // Out for the first 15%, back for the rest (straight enough to count as locomotion).
+    let turn = n * 15 / 100;
+    let path = |frame: usize| {
+        let along = if frame < turn { frame as f64 } else { 2.0 * turn as f64 - frame as f64 };
+        DVec3::new(0.0, 0.0, step * along)
+    };
+    let source = Setup::new(shift_root(&demo.motion, path));
+    assert_eq!(source.stats.kind, MotionKind::Locomotion);
+    // Half as long, walking out all the way: twice as far out as the source ever went.
+    let frames: Vec<usize> = (0..n / 2).collect();
+    let labels: Vec<bool> =
+        frames.iter().flat_map(|&f| source.contacts.frame(f).to_vec()).collect();
+    let contacts = Contacts::from_labels(frames.len(), source.feet.joints.len(), labels).unwrap();
+    let out = demo.motion.select_frames(&frames);
+    let mut summary = shift_root(&out, |frame| DVec3::new(0.0, 0.0, step * frame as f64));
+    let config = CleanupConfig::default();
+    let clean = |m: &mut Motion| {
+        clean_up(m, &contacts, &source.body, &source.feet, &source.stats, &config).unwrap()
+    };
+    let report = clean(&mut summary);
+    assert_eq!(report.translation, TranslationMode::Locomotion);
+    let (before, after) = (report.root_drift_before.unwrap(), report.root_drift_after.unwrap());
+    assert!(before > 1.3, "the summary should leave the range: {before}");
+    assert!(after <= 1.1 + 1e-6, "drift {before} -> {after}");
+}

@@ -14,6 +14,10 @@
 //! along the net direction (the loop-closure style correction: the end error spread evenly over
 //! the frames) makes the net speed match; a few rounds of both converge. The sway is added back.
 //!
+//! A locomotion result shorter than its source (a summary) is then held inside the source's
+//! range by the same soft clamp: a summary shows part of the way the source went, and one that
+//! cut a turn away would otherwise walk on out of it.
+//!
 //! The feet are pinned afterwards, so the sliding that moving the root introduces is removed by
 //! the IK.
 
@@ -74,6 +78,35 @@ pub(crate) fn in_place(
     if keep.len() == corrected.len() {
         // Kept runs were moved as a whole, into the disk where they fit; the frames between
         // them are clamped again.
+        pull_runs_inside(&mut corrected, keep, min_gap, center, radius);
+        for (point, _) in corrected.iter_mut().zip(keep).filter(|(_, k)| !**k) {
+            *point = soft_clamp(*point, center, radius, margin);
+        }
+    }
+    write_path(motion, body, &path, &corrected)
+}
+
+/// Holds `motion`'s root inside the source's range by the soft radial clamp of [`in_place`] alone
+/// (no trend correction), for a locomotion summary; returns the number of frames changed.
+/// Frames marked in `keep` (one per frame, or empty) move only rigidly.
+pub(crate) fn clamp_to_range(
+    motion: &mut Motion,
+    body: &BodyFrame,
+    source: &SourceStats,
+    keep: &[bool],
+) -> usize {
+    let path = root_path(motion, body);
+    let range = &source.root_range;
+    let (center, radius) = (range.mean, range.max_distance.max(1e-6 * body.body_height));
+    if path.iter().all(|&p| distance(p, center) <= radius) {
+        return 0;
+    }
+    let margin = SOFT_MARGIN * radius;
+    let clamped: Vec<[f64; 2]> =
+        path.iter().map(|&p| soft_clamp(p, center, radius, margin)).collect();
+    let min_gap = min_gap_frames(motion.frame_time_secs());
+    let mut corrected = rigid_in_kept(&path, &clamped, keep, min_gap);
+    if keep.len() == corrected.len() {
         pull_runs_inside(&mut corrected, keep, min_gap, center, radius);
         for (point, _) in corrected.iter_mut().zip(keep).filter(|(_, k)| !**k) {
             *point = soft_clamp(*point, center, radius, margin);
