@@ -597,18 +597,64 @@ const PLANNED_MAX_SPEED_ERROR: f64 = 0.06;
 /// ([`plan::loop_chain`], and then `true`) when the clip's cut points allow no plan; `None`
 /// when neither exists.
 fn balanced_plan(motion: &Motion, body: &BodyFrame, target: usize) -> Option<(plan::Plan, bool)> {
+    balanced_plan_with(motion, body, target, &PlanConfig::default())
+}
+
+/// [`balanced_plan`] with `config`.
+fn balanced_plan_with(
+    motion: &Motion,
+    body: &BodyFrame,
+    target: usize,
+    config: &PlanConfig,
+) -> Option<(plan::Plan, bool)> {
     let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
-    let config = PlanConfig::default();
-    let (plan, chain) = match plan::plan(&input, target, &config) {
+    let (plan, chain) = match plan::plan(&input, target, config) {
         Ok(plan) => (plan, false),
         // No loop plan at all (a clip of a few seconds, no good cut points): the clip once and
         // one loop replayed at speed 1. *Measured here* at 2x, joint speed over the source's,
         // from the plain resample: formats/Brekel (4 s) 0.81 -> 0.98 and its coverage 0.40 ->
         // 0.98, formats/bvh_example (2.5 s) coverage 0.70 -> 1.00; on hand clips the synthesis
         // still drifts to calm poses (hands/leapmotion 0.65 -> 0.56).
-        Err(_) => (plan::loop_chain(&input, target, &config).ok()?, true),
+        Err(_) => (plan::loop_chain(&input, target, config).ok()?, true),
     };
     (plan.time_map().len() == target).then_some((plan, chain))
+}
+
+/// Looser cut points for [`Alternative::Plan`] (more and costlier cut points, shorter runs,
+/// more replays): where the good cut points lie only in calm material, an expansion can loop
+/// only that, and a plan of looser ones can loop the lively parts too.
+fn loose_plan_configs() -> [PlanConfig; 2] {
+    let default = PlanConfig::default();
+    [
+        PlanConfig { cost_percentile: 30.0, min_run_secs: 0.3, ..default.clone() },
+        PlanConfig { cost_percentile: 60.0, min_run_secs: 0.3, max_replays: 4, ..default },
+    ]
+}
+
+/// Of `first` (the default [`balanced_plan`]) and the plans at [`loose_plan_configs`], the one
+/// whose played speed lies nearest the source's (least `|ln played_speed|`); the loose ones are
+/// planned only when `first` is off by more than [`speed_check::TOLERANCE`].
+fn nearest_speed_plan(
+    motion: &Motion,
+    body: &BodyFrame,
+    target: usize,
+    first: Option<&plan::Plan>,
+) -> Option<plan::Plan> {
+    let error = |p: &plan::Plan| {
+        if p.played_speed > 0.0 { p.played_speed.ln().abs() } else { f64::INFINITY }
+    };
+    let mut best = first.cloned();
+    if best.as_ref().is_some_and(|p| (p.played_speed - 1.0).abs() <= speed_check::TOLERANCE) {
+        return best;
+    }
+    for config in loose_plan_configs() {
+        if let Some((plan, _)) = balanced_plan_with(motion, body, target, &config) {
+            if best.as_ref().is_none_or(|b| error(&plan) < error(b)) {
+                best = Some(plan);
+            }
+        }
+    }
+    best
 }
 
 /// Source times (frames of `motion`) of [`balanced_plan`], for [`patch::PatchInit::Planned`];
@@ -745,7 +791,15 @@ fn speed_checked(
                     ("from 1 s chunks", PatchConfig { init, ..patch_config.clone() }, None)
                 }
                 Alternative::Plan => {
-                    let Some((plan, _)) = &balanced else { continue };
+                    let Some(plan) = nearest_speed_plan(
+                        post.internal,
+                        body,
+                        post.internal_target,
+                        balanced.as_ref().map(|(p, _)| p),
+                    ) else {
+                        continue;
+                    };
+                    let plan = &plan;
                     let result = polished(post.features, plan)?;
                     let finished = post.finish(&result, None)?;
                     candidates.push(meter.measure(

@@ -34,10 +34,16 @@ pub const TOLERANCE: f64 = 0.05;
 const MIN_GAIN: f64 = 0.02;
 
 /// Root drift (over the source's) that an alternative may reach when the first candidate's is
-/// smaller. *Measured here*: a plan of the middle of cmu_05_20_daz (4-9 s, a dancer who walks
+/// smaller; above it, an alternative may drift [`DRIFT_SLACK`] times further than the first. *Measured here*: a plan of the middle of cmu_05_20_daz (4-9 s, a dancer who walks
 /// forward, turns and walks back) cut the turn away and walked on out of the source's range
 /// (1.64) at the source's speed (0.98).
 const DRIFT_LIMIT: f64 = 1.2;
+
+/// Share by which an alternative's root drift may exceed the first candidate's when that is
+/// above [`DRIFT_LIMIT`] (a locomotion expansion travels out of the source's range by design:
+/// *measured here*, the first 6 s of cmu_martial_04 at 2x, 2.56 from the first candidate and
+/// 2.57 from 1 s chunks, which played at 0.93 of the source's speed instead of 0.89).
+const DRIFT_SLACK: f64 = 1.05;
 
 /// One synthesized candidate, measured.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -182,7 +188,7 @@ pub(crate) fn within(first: &Candidate, tolerance: f64) -> bool {
 pub(crate) fn choose(candidates: &[Candidate]) -> usize {
     let Some(first) = candidates.first() else { return 0 };
     let jump_limit = first.jump_ratio.max(1.0);
-    let drift_limit = first.drift_ratio.unwrap_or(0.0).max(DRIFT_LIMIT);
+    let drift_limit = (first.drift_ratio.unwrap_or(0.0) * DRIFT_SLACK).max(DRIFT_LIMIT);
     let steady = |c: &Candidate| c.drift_ratio.is_none_or(|d| d <= drift_limit);
     let best = (1..candidates.len())
         .filter(|&i| candidates[i].jump_ratio <= jump_limit && steady(&candidates[i]))
@@ -233,7 +239,8 @@ mod tests {
         // Up to the limit, or to the first's own drift, is allowed.
         assert_eq!(choose(&[drifting(1.24, 1.0), drifting(0.98, DRIFT_LIMIT)]), 1);
         assert_eq!(choose(&[drifting(1.24, 2.0), drifting(0.98, 1.9)]), 1);
-        assert_eq!(choose(&[drifting(1.24, 2.0), drifting(0.98, 2.1)]), 0);
+        assert_eq!(choose(&[drifting(1.24, 2.0), drifting(0.98, 2.09)]), 1);
+        assert_eq!(choose(&[drifting(1.24, 2.0), drifting(0.98, 2.2)]), 0);
     }
 
     #[test]
