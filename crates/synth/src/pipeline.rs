@@ -390,16 +390,28 @@ fn synthesize(
                 Err(RetimeError::NoPlan(reason)) => {
                     let body = &features.meta().body;
                     let planned = planned_times(internal, body, internal_target, false);
-                    let mut result = synthesize_patch(
+                    let patch_config = PatchConfig::default();
+                    let first = synthesize_patch(
                         &features,
                         internal_target,
-                        &PatchConfig::default(),
+                        &patch_config,
                         config.seed,
                         planned.as_deref(),
                         progress,
                     )?;
-                    result.fallback = Some(format!("patch synthesis, because {reason}"));
-                    result
+                    watch.lap("synthesize");
+                    // Checked for speed like the patch method's own results.
+                    let (mut kept, finished) = speed_checked(
+                        first,
+                        &post,
+                        &patch_config,
+                        planned.as_deref(),
+                        &mut watch,
+                        progress,
+                    )?;
+                    kept.fallback = Some(format!("patch synthesis, because {reason}"));
+                    checked = Some(finished);
+                    kept
                 }
                 Err(error) => return Err(error),
             }

@@ -158,3 +158,17 @@ fn an_expansion_that_plays_too_slowly_is_checked_too() {
     assert!(first.speed_ratio < 0.9 && check.chosen > 0, "{check:?}");
     assert!(chosen.speed_ratio > first.speed_ratio + 0.1, "{chosen:?}");
 }
+
+#[test]
+fn the_content_methods_patch_fallback_is_checked_for_speed_too() {
+    let test = "the_content_methods_patch_fallback_is_checked_for_speed_too";
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/bvh_example.bvh") else { return };
+    // 2.5 s: no loop over its common material has a good cut point.
+    let motion = load(&path);
+    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.motion.num_frames(), motion.num_frames() * 2);
+    assert!(result.fallback.as_deref().is_some_and(|f| f.starts_with("patch synthesis")));
+    let check = result.speed_check.expect("the fallback's speed was measured");
+    assert!(!check.candidates.is_empty());
+}
