@@ -18,7 +18,9 @@ use mosum_motion::{Motion, MotionError};
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::{CleanupConfig, CleanupError, CleanupReport, SourceStats, clean_up_keeping};
-use crate::content::{ContentConfig, ContentReport, PolishConfig, polished_plan, retime_content};
+use crate::content::{
+    ContentConfig, ContentReport, PolishConfig, polished_plan, rendered_plan, retime_content,
+};
 use crate::detail;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
@@ -288,6 +290,27 @@ struct Synthesized {
     content: Option<ContentReport>,
     fallback: Option<String>,
     speed_check: Option<SpeedCheck>,
+}
+
+impl Synthesized {
+    /// `motion` and `contacts` played from `plan`'s source times, with `patch_stats` of the
+    /// polish that made them, if any.
+    fn of_plan(
+        motion: Motion,
+        contacts: Contacts,
+        plan: &plan::Plan,
+        patch_stats: Option<PatchStats>,
+    ) -> Synthesized {
+        Synthesized {
+            motion,
+            contacts,
+            times: plan.time_map(),
+            patch_stats,
+            content: None,
+            fallback: None,
+            speed_check: None,
+        }
+    }
 }
 
 /// The synthesizing methods: resample to the synthesis rate, encode, run the method, bring the
@@ -726,15 +749,8 @@ fn synthesize_patch(
 /// and polished (the content method's polish, nothing protected).
 fn polished(features: &FeatureMatrix, plan: &plan::Plan) -> Result<Synthesized, RetimeError> {
     let (matrix, stats) = polished_plan(features, plan, &[], &PolishConfig::default())?;
-    Ok(Synthesized {
-        motion: decode(&matrix)?,
-        contacts: decode_contacts(&matrix),
-        times: plan.time_map(),
-        patch_stats: Some(stats),
-        content: None,
-        fallback: None,
-        speed_check: None,
-    })
+    let (motion, contacts) = (decode(&matrix)?, decode_contacts(&matrix));
+    Ok(Synthesized::of_plan(motion, contacts, plan, Some(stats)))
 }
 
 /// The patch method's speed check for summaries (see [`speed_check`]): `first` (synthesized with
@@ -812,14 +828,18 @@ fn speed_checked(
                         continue;
                     };
                     let plan = &plan;
-                    let result = polished(post.features, plan)?;
-                    let finished = post.finish(&result, None)?;
-                    candidates.push(meter.measure(
-                        speed_check::PLAN_NAME,
-                        &finished.output,
-                        finished.cleanup.root_drift_after,
-                    ));
-                    results.push((result, finished));
+                    let polished = polished(post.features, plan)?;
+                    let (motion, contacts) = rendered_plan(post.internal, post.features, plan)?;
+                    let rendered = Synthesized::of_plan(motion, contacts, plan, None);
+                    for (name, result) in [
+                        (speed_check::PLAN_NAME, polished),
+                        (speed_check::RENDERED_PLAN_NAME, rendered),
+                    ] {
+                        let finished = post.finish(&result, None)?;
+                        let drift = finished.cleanup.root_drift_after;
+                        candidates.push(meter.measure(name, &finished.output, drift));
+                        results.push((result, finished));
+                    }
                     continue;
                 }
             };

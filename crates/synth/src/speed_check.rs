@@ -103,6 +103,11 @@ pub(crate) enum Alternative {
 /// The report's name of [`Alternative::Plan`].
 pub(crate) const PLAN_NAME: &str = "a speed-balanced plan, polished at its seams";
 
+/// The report's name of the same plan rendered in pose space ([`crate::plan::render`]), also
+/// tried: the feature-space seam crossfade blends root velocities, which shortens the root's
+/// travel over each blend, and pose space keeps it.
+pub(crate) const RENDERED_PLAN_NAME: &str = "a speed-balanced plan, rendered in pose space";
+
 /// The alternatives, in the order they are synthesized.
 pub(crate) const ALTERNATIVES: [Alternative; 4] =
     [Alternative::Alpha1, Alternative::OtherInit, Alternative::Chunks, Alternative::Plan];

@@ -132,8 +132,7 @@ fn a_summary_that_every_synthesis_plays_too_fast_keeps_a_balanced_plan() {
     let frames: Vec<usize> = (360..648).collect();
     let motion = whole.select_frames(&frames);
     let check = checked_patch(&motion, 0.5);
-    let plan = check.candidates.iter().position(|c| c.name.contains("plan, polished"));
-    assert_eq!(Some(check.chosen), plan, "{check:?}");
+    assert!(check.candidates[check.chosen].name.contains("speed-balanced plan,"), "{check:?}");
     let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
     assert!(first.speed_ratio > 1.1, "{first:?}");
     assert!((chosen.speed_ratio - 1.0).abs() < 0.08, "{chosen:?}");
@@ -171,4 +170,25 @@ fn the_content_methods_patch_fallback_is_checked_for_speed_too() {
     assert!(result.fallback.as_deref().is_some_and(|f| f.starts_with("patch synthesis")));
     let check = result.speed_check.expect("the fallback's speed was measured");
     assert!(!check.candidates.is_empty());
+}
+
+#[test]
+fn a_plan_rendered_in_pose_space_keeps_the_travel_that_a_feature_crossfade_loses() {
+    let test = "a_plan_rendered_in_pose_space_keeps_the_travel_that_a_feature_crossfade_loses";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_03.bvh") else { return };
+    // The first 12 s of cmu/01_03 (120 fps): measured here, the syntheses of its 0.5x summary
+    // play at 1.23-1.29 of its speed at 30 fps, the balanced plan polished in feature space at
+    // 0.87 (its root wanders off over the crossfades and the in-place clamp shortens it), the
+    // same plan rendered in pose space at 1.00.
+    let whole = load(&path);
+    let frames: Vec<usize> = (0..1440).collect();
+    let motion = whole.select_frames(&frames);
+    let check = checked_patch(&motion, 0.5);
+    let named = |part: &str| check.candidates.iter().find(|c| c.name.contains(part)).unwrap();
+    let (polished, rendered) = (named("polished"), named("rendered"));
+    assert_eq!(check.candidates[check.chosen], *rendered, "{check:?}");
+    let error = |c: &mosum_synth::speed_check::Candidate| {
+        (c.speed_ratio - 1.0).abs().max((c.speed_ratio_resampled.unwrap() - 1.0).abs())
+    };
+    assert!(error(rendered) < 0.06 && error(polished) > 0.1, "{check:?}");
 }

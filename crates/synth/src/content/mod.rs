@@ -393,6 +393,28 @@ fn crossfade_seams(planned: &mut [f32], source: MatrixRef<'_>, plan: &Plan) {
     }
 }
 
+/// `plan` of `motion` (at the synthesis rate, `features` its encoding) rendered in pose space
+/// ([`plan::render`]: seams blended, the root's path drift-corrected for in-place clips), with
+/// the source's contacts at each output frame's source time.
+pub(crate) fn rendered_plan(
+    motion: &Motion,
+    features: &FeatureMatrix,
+    plan: &Plan,
+) -> Result<(Motion, Contacts), RetimeError> {
+    let rendered = plan::render(plan, motion, &features.meta().body)?;
+    let source_contacts = decode_contacts(features);
+    let times = plan.time_map();
+    let frames = motion.num_frames();
+    let mut labels = Vec::with_capacity(times.len() * source_contacts.num_feet());
+    for &time in times.times() {
+        let frame = (time.round() as usize).min(frames.saturating_sub(1));
+        labels.extend_from_slice(source_contacts.frame(frame));
+    }
+    let contacts = Contacts::from_labels(times.len(), source_contacts.num_feet(), labels)
+        .ok_or(RetimeError::Internal("contact labels shape"))?;
+    Ok((rendered, contacts))
+}
+
 /// The features of `plan` (over `features`, the source's at the synthesis rate): its source
 /// frames with every seam crossfaded ([`crossfade_seams`]), then polished by nearest-patch
 /// search and blend with `polish` within its seam radius of every seam, fading out towards
@@ -623,15 +645,7 @@ pub(crate) fn retime_content(
         let (features, stats) = polished_plan(features, &plan, &protected, &config.polish)?;
         (decode(&features)?, decode_contacts(&features), Some(stats))
     } else {
-        let rendered = plan::render(&plan, motion, body)?;
-        let source_contacts = decode_contacts(features);
-        let mut labels = Vec::with_capacity(target * source_contacts.num_feet());
-        for &time in times.times() {
-            let frame = (time.round() as usize).min(frames.saturating_sub(1));
-            labels.extend_from_slice(source_contacts.frame(frame));
-        }
-        let contacts = Contacts::from_labels(target, source_contacts.num_feet(), labels)
-            .ok_or(RetimeError::Internal("contact labels shape"))?;
+        let (rendered, contacts) = rendered_plan(motion, features, &plan)?;
         (rendered, contacts, None)
     };
     progress(Progress { stage: "clean-up", fraction: 0.9 });
