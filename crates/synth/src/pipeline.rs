@@ -655,6 +655,13 @@ fn balanced_plan_with(
     (plan.time_map().len() == target).then_some((plan, chain))
 }
 
+/// Summaries whose plan table (synthesis-rate frames x target frames) exceeds this many cells
+/// are checked without the speed-balanced plan ([`Alternative::OtherInit`] and
+/// [`Alternative::Plan`]), as the content method relaxes them less: *measured here*, 20,000
+/// frames of daz at 120 fps to 0.5x (5,000 x 2,500 cells) spent 7.8 s in the check with them,
+/// the run 12 s.
+const SPEED_PLAN_MAX_CELLS: usize = 4_000_000;
+
 /// Looser cut points for [`Alternative::Plan`] (more and costlier cut points, shorter runs,
 /// more replays): where the good cut points lie only in calm material, an expansion can loop
 /// only that, and a plan of looser ones can loop the lively parts too.
@@ -753,7 +760,7 @@ fn polished(features: &FeatureMatrix, plan: &plan::Plan) -> Result<Synthesized, 
     Ok(Synthesized::of_plan(motion, contacts, plan, Some(stats)))
 }
 
-/// The patch method's speed check for summaries (see [`speed_check`]): `first` (synthesized with
+/// The patch method's speed check (see [`speed_check`]): `first` (synthesized with
 /// `patch_config`, from the source times `first_planned` when given) is finished and kept when
 /// its mean joint speed is within the tolerance of the input's; otherwise the alternatives are
 /// synthesized and finished too, and the candidate nearest the input's speed is kept. `watch`
@@ -782,7 +789,10 @@ fn speed_checked(
         vec![meter.measure(name, &finished.output, finished.cleanup.root_drift_after)];
     let mut results = vec![(first, finished)];
     if !speed_check::within(&candidates[0], tolerance) {
-        let balanced = balanced_plan(post.internal, body, post.internal_target);
+        let frames = post.internal.num_frames();
+        let large = summary && frames.saturating_mul(post.internal_target) > SPEED_PLAN_MAX_CELLS;
+        let balanced =
+            (!large).then(|| balanced_plan(post.internal, body, post.internal_target)).flatten();
         let balanced_times = balanced
             .as_ref()
             .filter(|(plan, _)| (plan.played_speed - 1.0).abs() <= PLANNED_MAX_SPEED_ERROR)
@@ -818,6 +828,7 @@ fn speed_checked(
                     }
                     ("from 1 s chunks", PatchConfig { init, ..patch_config.clone() }, None)
                 }
+                Alternative::Plan if large => continue,
                 Alternative::Plan => {
                     let Some(plan) = nearest_speed_plan(
                         post.internal,

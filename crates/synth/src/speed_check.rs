@@ -3,18 +3,23 @@
 //! completeness weight in ways no setting controls. GenMM's completeness term (Li et al. 2023,
 //! section 4) pulls every source patch into the result; a summary has room for only some, and
 //! the calm ones, which resemble each other, are the ones left out: the result is livelier than
-//! the clip. So for a summary the pipeline measures the finished result's mean joint speed
-//! (after the clean-up, at the input's frame rate and, above 40 fps, at 30 fps too) and, when
-//! it is off by more than [`TOLERANCE`], synthesizes and finishes the alternatives (alpha 1,
-//! the other initialization, 1 s chunks) and keeps the candidate nearest the source's speed
-//! whose largest step is no larger (not in GenMM).
+//! the clip (and an expansion, which must repeat something, tends to repeat the calm ones). So
+//! the pipeline measures the finished result's mean joint speed (after the clean-up, at the
+//! input's frame rate and, above 40 fps, at 30 fps too) and, when it is off by more than
+//! [`TOLERANCE`], makes and finishes the alternatives and keeps the candidate nearest the
+//! source's speed whose largest step is no larger and whose root stays in the source's range
+//! (not in GenMM). A summary tries alpha 1, the other initialization, 1 s chunks and a
+//! speed-balanced plan without synthesis (polished in feature space, and rendered in pose
+//! space); an expansion only the chunks and the plan, which play every part of the clip.
 //!
 //! *Measured here* (`mosum eval`, joint speed over the source's, 0.5x, first candidate ->
 //! alpha 1): cmu_martial_04 1.11 -> 0.99, pirouette 1.09 -> 0.95, formats/A_test 1.24 -> 0.90,
 //! test_mocapbank 1.61 -> 1.24; but 01_03 1.05 -> 1.14 and Jackson 0.91 -> 0.87: neither
 //! setting is better everywhere, hence a check instead of a new default. From a speed-balanced
 //! plan: dancing41-1 0.93 -> 1.01, Jackson 0.91 -> 0.95; from 1 s chunks: Boxing_Toes 0.86 ->
-//! 0.92.
+//! 0.92. The plan itself: test_mocapbank 1.24 -> 0.92 (every synthesis keeps both of its
+//! bursts); by the check's own measure, seconds 15-27 of ballet 1.13 -> 0.96 and the first 12 s
+//! of cmu/01_03 1.15 -> 0.97 (rendered in pose space; polished, 0.88).
 
 use serde::Serialize;
 
