@@ -111,6 +111,13 @@ fn a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed() 
     assert!((was - first.speed_ratio_resampled.unwrap()).abs() < 1e-9);
 }
 
+/// Frames `frames` of the file at `path` (those it has).
+fn sub_clip(path: &std::path::Path, frames: std::ops::Range<usize>) -> Motion {
+    let whole = load(path);
+    let frames: Vec<usize> = frames.take_while(|&f| f < whole.num_frames()).collect();
+    whole.select_frames(&frames)
+}
+
 /// The patch method's result at `scale` of `motion` with the speed check on, and the check.
 fn checked_patch(motion: &Motion, scale: f64) -> mosum_synth::speed_check::SpeedCheck {
     let config = RetimeConfig::new(TargetLength::Scale(scale), Method::Patch(Default::default()));
@@ -128,9 +135,7 @@ fn a_summary_that_every_synthesis_plays_too_fast_keeps_a_balanced_plan() {
     let Some(path) = mosum_testdata::bvh_file(test, "dance/ballet.bvh") else { return };
     // Seconds 15-27 of the ballet (24 fps): measured here, every synthesis of its 0.5x summary
     // plays at 1.13-1.17 of its speed, the plan at 0.96.
-    let whole = load(&path);
-    let frames: Vec<usize> = (360..648).collect();
-    let motion = whole.select_frames(&frames);
+    let motion = sub_clip(&path, 360..648);
     let check = checked_patch(&motion, 0.5);
     assert!(check.candidates[check.chosen].name.contains("speed-balanced plan,"), "{check:?}");
     let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
@@ -143,11 +148,9 @@ fn a_summary_that_every_synthesis_plays_too_fast_keeps_a_balanced_plan() {
 fn an_expansion_that_plays_too_slowly_is_checked_too() {
     let test = "an_expansion_that_plays_too_slowly_is_checked_too";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
-    // Seconds 5-11 (its end) of the martial arts clip (120 fps): measured here, its 2x expansion plays
-    // at 0.59 of its speed, from 1 s chunks at 0.79.
-    let whole = load(&path);
-    let frames: Vec<usize> = (600..whole.num_frames()).collect();
-    let motion = whole.select_frames(&frames);
+    // Seconds 5-11 (its end) of the martial arts clip (120 fps): measured here, its 2x
+    // expansion plays at 0.59 of its speed, from 1 s chunks at 0.79, the plan at 0.94.
+    let motion = sub_clip(&path, 600..usize::MAX);
     let check = checked_patch(&motion, 2.0);
     // Expansions try only the alternatives that play every part of the clip.
     assert!(
@@ -180,9 +183,7 @@ fn a_plan_rendered_in_pose_space_keeps_the_travel_that_a_feature_crossfade_loses
     // play at 1.23-1.29 of its speed at 30 fps, the balanced plan polished in feature space at
     // 0.87 (its root wanders off over the crossfades and the in-place clamp shortens it), the
     // same plan rendered in pose space at 1.00.
-    let whole = load(&path);
-    let frames: Vec<usize> = (0..1440).collect();
-    let motion = whole.select_frames(&frames);
+    let motion = sub_clip(&path, 0..1440);
     let check = checked_patch(&motion, 0.5);
     let named = |part: &str| check.candidates.iter().find(|c| c.name.contains(part)).unwrap();
     let (polished, rendered) = (named("polished"), named("rendered"));

@@ -64,17 +64,28 @@ pub(crate) fn in_place(
         .collect();
     let offsets = moving_average(&offsets, half);
     let radius = range.max_distance.max(1e-6 * body.body_height);
+    let shifted: Vec<[f64; 2]> =
+        path.iter().zip(&offsets).map(|(p, o)| [p[0] + o[0], p[1] + o[1]]).collect();
+    write_clamped(motion, body, &path, &shifted, keep, center, radius)
+}
+
+/// Writes `shifted` (a corrected root `path` of `motion`) soft-clamped into the disk of
+/// `radius` about `center`, the runs of `keep` frames moved rigidly ([`rigid_in_kept`]) and
+/// into the disk where they fit; returns the number of frames changed.
+fn write_clamped(
+    motion: &mut Motion,
+    body: &BodyFrame,
+    path: &[[f64; 2]],
+    shifted: &[[f64; 2]],
+    keep: &[bool],
+    center: [f64; 2],
+    radius: f64,
+) -> usize {
     let margin = SOFT_MARGIN * radius;
-    let corrected: Vec<[f64; 2]> = path
-        .iter()
-        .zip(&offsets)
-        .map(|(p, o)| {
-            let shifted = [p[0] + o[0], p[1] + o[1]];
-            soft_clamp(shifted, center, radius, margin)
-        })
-        .collect();
+    let clamped: Vec<[f64; 2]> =
+        shifted.iter().map(|&p| soft_clamp(p, center, radius, margin)).collect();
     let min_gap = min_gap_frames(motion.frame_time_secs());
-    let mut corrected = rigid_in_kept(&path, &corrected, keep, min_gap);
+    let mut corrected = rigid_in_kept(path, &clamped, keep, min_gap);
     if keep.len() == corrected.len() {
         // Kept runs were moved as a whole, into the disk where they fit; the frames between
         // them are clamped again.
@@ -83,7 +94,7 @@ pub(crate) fn in_place(
             *point = soft_clamp(*point, center, radius, margin);
         }
     }
-    write_path(motion, body, &path, &corrected)
+    write_path(motion, body, path, &corrected)
 }
 
 /// Holds `motion`'s root inside the source's range by the soft radial clamp of [`in_place`] alone
@@ -101,18 +112,7 @@ pub(crate) fn clamp_to_range(
     if path.iter().all(|&p| distance(p, center) <= radius) {
         return 0;
     }
-    let margin = SOFT_MARGIN * radius;
-    let clamped: Vec<[f64; 2]> =
-        path.iter().map(|&p| soft_clamp(p, center, radius, margin)).collect();
-    let min_gap = min_gap_frames(motion.frame_time_secs());
-    let mut corrected = rigid_in_kept(&path, &clamped, keep, min_gap);
-    if keep.len() == corrected.len() {
-        pull_runs_inside(&mut corrected, keep, min_gap, center, radius);
-        for (point, _) in corrected.iter_mut().zip(keep).filter(|(_, k)| !**k) {
-            *point = soft_clamp(*point, center, radius, margin);
-        }
-    }
-    write_path(motion, body, &path, &corrected)
+    write_clamped(motion, body, &path, &path, keep, center, radius)
 }
 
 /// Moves each run of `keep` frames of `path` as a whole towards `center` until no frame of the
