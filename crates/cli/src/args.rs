@@ -264,9 +264,10 @@ pub(crate) struct PatchArgs {
     /// Noise of the noisy initializations, in standard deviations of each channel.
     #[arg(long, default_value_t = 2.0)]
     pub(crate) noise: f32,
-    /// Summaries: when the result's mean joint speed is further than this share from the
-    /// input's, also synthesize with alpha 1 and from a speed-balanced plan and keep the one
-    /// nearest the input's speed (the report lists each); 0 turns the check off.
+    /// When the result's mean joint speed is further than this share from the input's, also
+    /// make the alternatives (summaries: alpha 1, other starts, a speed-balanced plan without
+    /// synthesis; expansions: 1 s chunks and the plan) and keep the one nearest the input's
+    /// speed (the report lists each); 0 turns the check off.
     #[arg(long, value_name = "SHARE", default_value_t = mosum_synth::patch::PatchConfig::default().speed_check)]
     pub(crate) speed_check: f64,
 }

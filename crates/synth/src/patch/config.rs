@@ -108,11 +108,11 @@ pub struct PatchConfig {
     /// Optional weight per channel (length = channels, each finite and >= 0) multiplying that
     /// channel's squared differences in the patch distance; the blend is unweighted.
     pub channel_weights: Option<Vec<f32>>,
-    /// Speed check of the retiming pipeline for summaries (not of [`super::synthesize`]
-    /// itself): when the finished result's mean joint speed lies further than this share from
-    /// the source's, the pipeline also synthesizes with alpha 1 and from the other
-    /// initialization and keeps the candidate nearest the source's speed (see
-    /// `crate::speed_check`); 0 turns it off. Not for [`PatchInit::Noisy`] variations.
+    /// Speed check of the retiming pipeline (not of [`super::synthesize`] itself): when the
+    /// finished result's mean joint speed lies further than this share from the source's, the
+    /// pipeline also makes the alternatives of `crate::speed_check` (other syntheses, and a
+    /// speed-balanced plan without synthesis) and keeps the candidate nearest the source's
+    /// speed; 0 turns it off. Not for [`PatchInit::Noisy`] variations.
     pub speed_check: f64,
 }
 
