@@ -193,3 +193,19 @@ fn a_plan_rendered_in_pose_space_keeps_the_travel_that_a_feature_crossfade_loses
     };
     assert!(error(rendered) < 0.06 && error(polished) > 0.1, "{check:?}");
 }
+
+#[test]
+fn an_expansion_tries_looser_cut_points_for_speed() {
+    let test = "an_expansion_tries_looser_cut_points_for_speed";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/ballet.bvh") else { return };
+    // The first 12 s of the ballet (24 fps): measured here, its 2x plan played at 0.72 of its
+    // speed with the default and loose cut points, 0.85 with the looser ones (cut percentile
+    // 60, runs of 0.3 s, 4 replays).
+    let motion = sub_clip(&path, 0..288);
+    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.motion.num_frames(), 576);
+    let content = result.content.expect("a content-aware plan");
+    assert!(content.plan.played_speed > 0.8, "{}", content.plan.played_speed);
+    assert!(content.relaxed.iter().any(|r| r.contains("distinctive windows given up")));
+}

@@ -624,7 +624,16 @@ pub(crate) fn retime_content(
             windows_only,
             chunked_windows_only,
         ];
-        let configs = [&config.plan, &loose];
+        // And much looser ones (four times the cut percentile, more replays), which can loop
+        // the livelier common material: *measured here*, ballet's first 12 s at 2x played at
+        // 0.72 of its speed with the other two, 0.85 with these.
+        let looser = PlanConfig {
+            cost_percentile: (config.plan.cost_percentile * 4.0).min(100.0),
+            min_run_secs: config.plan.min_run_secs * 0.6,
+            max_replays: config.plan.max_replays.max(4),
+            ..config.plan.clone()
+        };
+        let configs = [&config.plan, &loose, &looser];
         let before = plan.played_speed;
         let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
         (plan, protected) = relaxed.run(plan, protected, &tiers, &configs)?;
