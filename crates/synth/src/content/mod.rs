@@ -624,19 +624,26 @@ pub(crate) fn retime_content(
             windows_only,
             chunked_windows_only,
         ];
-        // And much looser ones (four times the cut percentile, more replays), which can loop
-        // the livelier common material: *measured here*, ballet's first 12 s at 2x played at
-        // 0.72 of its speed with the other two, 0.85 with these.
+        // And, for a plan that plays too slowly, much looser ones (four times the cut
+        // percentile, more replays), which can loop the livelier common material: *measured
+        // here*, ballet's first 12 s at 2x played at 0.72 of its speed with the other two, 0.85
+        // with these. Not for one that plays too fast: its seams' blends add motion that the
+        // plan's played speed does not count (cmu/01_01's first 11 s at 2x: planned 1.12 ->
+        // 1.03, played 1.12 -> 1.30, coverage 1.00 -> 0.94).
         let looser = PlanConfig {
             cost_percentile: (config.plan.cost_percentile * 4.0).min(100.0),
             min_run_secs: config.plan.min_run_secs * 0.6,
             max_replays: config.plan.max_replays.max(4),
             ..config.plan.clone()
         };
-        let configs = [&config.plan, &loose, &looser];
+        let configs: &[&PlanConfig] = if plan.played_speed < 1.0 {
+            &[&config.plan, &loose, &looser]
+        } else {
+            &[&config.plan, &loose]
+        };
         let before = plan.played_speed;
         let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
-        (plan, protected) = relaxed.run(plan, protected, &tiers, &configs)?;
+        (plan, protected) = relaxed.run(plan, protected, &tiers, configs)?;
         if plan.played_speed != before {
             failures.push(format!(
                 "protection outside the distinctive windows given up: played speed {:.2} \
