@@ -292,6 +292,11 @@ pub(crate) struct FitArgs {
     /// Seed of the method's randomness (reported; the same command gives the same output).
     #[arg(long, default_value_t = 0)]
     pub(crate) seed: u64,
+    /// For a clip that travels (a walk): let a result longer than the input walk on in a
+    /// straight line, as far as its pace takes it, instead of turning round where it would
+    /// leave the input's floor range.
+    #[arg(long)]
+    pub(crate) walk_on: bool,
     #[command(flatten)]
     pub(crate) patch: PatchArgs,
     #[command(flatten)]

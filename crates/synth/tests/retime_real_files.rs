@@ -209,3 +209,36 @@ fn an_expansion_tries_looser_cut_points_for_speed() {
     assert!(content.plan.played_speed > 0.8, "{}", content.plan.played_speed);
     assert!(content.relaxed.iter().any(|r| r.contains("distinctive windows given up")));
 }
+
+/// Issue 3: a walk expanded to 2x keeps its travel per second and stays within 1.2x of the
+/// source's root range (section 7's drift), by both methods: it turns round where it would
+/// walk out (drift 2.99 walking on, `turn_back` off, when measured).
+#[test]
+fn a_walk_expanded_turns_round_on_the_sources_floor_at_its_pace() {
+    let test = "a_walk_expanded_turns_round_on_the_sources_floor_at_its_pace";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_12_01_walk.bvh") else { return };
+    let motion = load(&path);
+    let methods = [
+        Method::Content(Box::default()),
+        Method::Patch(PatchConfig::default()),
+    ];
+    for method in methods {
+        let name = method.name();
+        let mut config = RetimeConfig::new(TargetLength::Scale(2.0), method);
+        let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+        let report = result.cleanup.expect("a clean-up report");
+        let drift = report.root_drift_after.unwrap();
+        let source_pace = {
+            config.cleanup.turn_back = false;
+            let free = retime(&motion, &config, None, &mut |_| {}).unwrap().cleanup.unwrap();
+            assert!(free.root_drift_after.unwrap() > 2.0, "{name}: walking on goes far");
+            free.travel_after.path_speed
+        };
+        let pace = report.travel_after.path_speed / source_pace;
+        let speed = report.mean_speed_ratio_after.unwrap();
+        eprintln!("{name}: drift {drift:.2}, pace {pace:.3} of walking on, joint speed {speed:.3}");
+        assert!(drift <= 1.2, "{name}: drift {drift}");
+        assert!((0.93..=1.05).contains(&pace), "{name}: path speed {pace} of walking on");
+        assert!((0.9..=1.1).contains(&speed), "{name}: joint speed {speed}");
+    }
+}

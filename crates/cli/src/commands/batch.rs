@@ -13,7 +13,7 @@ use serde_json::json;
 use crate::args::FitArgs;
 use crate::commands::Ui;
 use crate::commands::analyze::read_codebook;
-use crate::commands::fit::{fit_one, method, peak_rss_mib, target};
+use crate::commands::fit::{cleanup_config, fit_one, method, peak_rss_mib, target};
 use crate::input::load_path;
 use crate::output::OutputPlan;
 use mosum_analysis::Codebook;
@@ -80,7 +80,7 @@ fn process(
             target: target(&args.length),
             method: method(args)?,
             features: Default::default(),
-            cleanup: Default::default(),
+            cleanup: cleanup_config(args),
             seed: args.seed,
             external_polish: Default::default(),
         };

@@ -9,6 +9,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use mosum_analysis::Codebook;
 use mosum_motion::Motion;
+use mosum_synth::cleanup::CleanupConfig;
 use mosum_synth::content::ContentConfig;
 use mosum_synth::patch::{PatchConfig, PatchInit, SearchMode};
 use mosum_synth::plan::UserRange;
@@ -105,6 +106,11 @@ pub(crate) fn retime_config(length: &LengthArgs, method: Method, seed: u64) -> R
         seed,
         external_polish: Default::default(),
     }
+}
+
+/// The clean-up that `fit`'s flags ask for.
+pub(crate) fn cleanup_config(args: &FitArgs) -> CleanupConfig {
+    CleanupConfig { turn_back: !args.walk_on, ..CleanupConfig::default() }
 }
 
 /// The one length the user gave (clap guarantees exactly one).
@@ -269,7 +275,8 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
     let read_secs = started.elapsed().as_secs_f64();
     let mut runs = Vec::with_capacity(plans.len());
     for (plan, seed) in &plans {
-        let config = retime_config(&args.length, method.clone(), *seed);
+        let mut config = retime_config(&args.length, method.clone(), *seed);
+        config.cleanup = cleanup_config(args);
         let bar = progress_bar(ui, method.name());
         let (record, frames) = fit_one(&loaded, &config, codebook.as_ref(), plan, &bar)?;
         bar.finish_and_clear();

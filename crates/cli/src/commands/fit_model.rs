@@ -13,7 +13,7 @@ use serde_json::json;
 
 use crate::args::{FitArgs, InitArg};
 use crate::commands::Ui;
-use crate::commands::fit::{retime_config, to_input_layout};
+use crate::commands::fit::{cleanup_config, retime_config, to_input_layout};
 use crate::commands::train::read_model;
 use crate::input::load;
 use crate::output::OutputPlan;
@@ -75,6 +75,7 @@ fn run_loaded(args: &FitArgs, model_path: &Path, ui: &Ui, started: Instant) -> R
     })?;
     let mut config = retime_config(&args.length, mosum_synth::Method::Resample, args.seed);
     config.external_polish.enabled = !args.content.no_polish;
+    config.cleanup = cleanup_config(args);
     let options = SampleOptions { seed: args.seed, init: args.init.into() };
     let run_started = Instant::now();
     let retimed =

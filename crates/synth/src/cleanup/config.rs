@@ -43,6 +43,10 @@ pub struct CleanupConfig {
     pub even_pops: bool,
     /// Translation control of the root.
     pub translation: TranslationMode,
+    /// With locomotion control, a result longer than its source turns round where it would
+    /// leave the source's floor range (see `turn`), keeping its travel per second; `false`
+    /// lets it walk on in a straight line.
+    pub turn_back: bool,
 }
 
 impl Default for CleanupConfig {
@@ -54,6 +58,7 @@ impl Default for CleanupConfig {
             guard_pops: true,
             even_pops: true,
             translation: TranslationMode::Auto,
+            turn_back: true,
         }
     }
 }

@@ -7,7 +7,9 @@
 //! 0. **pops** (`even`): a frame step larger than the source's largest is spread over the
 //!    frames around it by re-timing them along their own poses;
 //! 1. **translation** ([`translation`]): in place, the root stays inside the source's range
-//!    without a slow drift; for locomotion its travel per second matches the source's;
+//!    without a slow drift; for locomotion its travel per second matches the source's, and a
+//!    result longer than its source turns round where it would leave the source's floor range
+//!    (`turn`), so it stays on the source's floor at the source's pace;
 //! 2. **feet** ([`feet`]): each contact run of each foot joint is pinned to its mean position,
 //!    eased in and out, and solved with [`mosum_motion::apply_two_bone_ik`]; this also removes
 //!    the sliding that step 1 introduced;
@@ -32,6 +34,7 @@ pub(crate) mod stats;
 #[cfg(test)]
 mod tests;
 pub mod translation;
+mod turn;
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
 use mosum_motion::Motion;
@@ -223,6 +226,14 @@ pub fn clean_up_keeping(
                 < source.num_frames as f64 * source.frame_time_secs;
             if summary {
                 travelled.max(translation::clamp_to_range(result, body, source, keep))
+            } else if config.turn_back {
+                let turned = turn::turn_back(result, body, source, keep);
+                let held = if turned > 0 {
+                    translation::clamp_to_range(result, body, source, keep)
+                } else {
+                    0
+                };
+                travelled.max(turned).max(held)
             } else {
                 travelled
             }

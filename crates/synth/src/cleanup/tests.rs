@@ -484,7 +484,7 @@ fn far_apart_kept_stretches_of_one_contact_run_are_capped_each_on_its_own() {
 }
 
 /// A locomotion summary that cut the source's turn away and walks on out of its range is held
-/// inside it (the soft clamp's 1.1x); an expansion is left to travel.
+/// inside it (the soft clamp's 1.1x).
 #[test]
 fn a_locomotion_summary_stays_inside_the_source_range() {
     let demo = Setup::demo();
@@ -514,4 +514,50 @@ fn a_locomotion_summary_stays_inside_the_source_range() {
     let (before, after) = (report.root_drift_before.unwrap(), report.root_drift_after.unwrap());
     assert!(before > 1.3, "the summary should leave the range: {before}");
     assert!(after <= 1.1 + 1e-6, "drift {before} -> {after}");
+}
+
+/// Issue: a locomotion expansion keeps the source's travel per second and stays within 1.2x
+/// of its root range (section 7's drift): it turns round instead of walking on, unless
+/// `turn_back` is off.
+#[test]
+fn a_locomotion_expansion_turns_round_and_keeps_its_pace() {
+    let demo = Setup::demo();
+    let source = Setup::new(walking(&demo, 0.4));
+    assert_eq!(source.stats.kind, MotionKind::Locomotion);
+    let n = demo.motion.num_frames();
+    // Twice as long: every pose twice, walking on at the source's pace.
+    let frames: Vec<usize> = (0..2 * n).map(|f| f / 2).collect();
+    let labels: Vec<bool> =
+        frames.iter().flat_map(|&f| source.contacts.frame(f).to_vec()).collect();
+    let contacts = Contacts::from_labels(frames.len(), source.feet.joints.len(), labels).unwrap();
+    let step = 0.4 * demo.body.body_height * demo.motion.frame_time_secs();
+    let long = shift_root(&demo.motion.select_frames(&frames), |frame| {
+        DVec3::new(0.0, 0.0, step * frame as f64)
+    });
+    let clean = |config: &CleanupConfig| {
+        let mut result = long.clone();
+        let report =
+            clean_up(&mut result, &contacts, &source.body, &source.feet, &source.stats, config)
+                .unwrap();
+        (result, report)
+    };
+    let (result, report) = clean(&CleanupConfig::default());
+    let (before, after) = (report.root_drift_before.unwrap(), report.root_drift_after.unwrap());
+    assert!(before > 2.5, "the expansion should walk out of the range: {before}");
+    assert!(after <= 1.2, "drift {before} -> {after}");
+    let pace = report.travel_after.path_speed / source.stats.travel.path_speed;
+    assert!((0.95..=1.05).contains(&pace), "path speed ratio {pace}");
+    let sliding = report.foot_sliding_ratio_after.unwrap();
+    assert!(sliding <= 1.1, "foot sliding {sliding}x the source's");
+    let jump = report.largest_jump_after / source.stats.largest_jump;
+    assert!(jump <= 1.0 + 1e-6, "largest jump {jump}x the source's");
+    // The root turned round: its heading at the end differs from the start's by about half a
+    // turn or more at some point.
+    let heading = |f: usize| source.body.heading(result.rotation(f, 0)).unwrap();
+    let turned = (0..result.num_frames())
+        .map(|f| mosum_features::body::wrap_angle(heading(f) - heading(0)).abs())
+        .fold(0.0, f64::max);
+    assert!(turned > 2.5, "largest turn {turned} rad");
+    let (_, free) = clean(&CleanupConfig { turn_back: false, ..CleanupConfig::default() });
+    assert!(free.root_drift_after.unwrap() > 2.5);
 }
