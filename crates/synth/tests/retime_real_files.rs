@@ -218,10 +218,7 @@ fn a_walk_expanded_turns_round_on_the_sources_floor_at_its_pace() {
     let test = "a_walk_expanded_turns_round_on_the_sources_floor_at_its_pace";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_12_01_walk.bvh") else { return };
     let motion = load(&path);
-    let methods = [
-        Method::Content(Box::default()),
-        Method::Patch(PatchConfig::default()),
-    ];
+    let methods = [Method::Content(Box::default()), Method::Patch(PatchConfig::default())];
     for method in methods {
         let name = method.name();
         let mut config = RetimeConfig::new(TargetLength::Scale(2.0), method);

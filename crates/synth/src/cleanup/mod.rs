@@ -218,6 +218,8 @@ pub fn clean_up_keeping(
         },
         mode => mode,
     };
+    // Frames that a turn rotates progressively are no longer copies: their feet get pinned.
+    let mut kept = keep.to_vec();
     let frames_translated = match translation {
         TranslationMode::InPlace => translation::in_place(result, body, source, keep),
         TranslationMode::Locomotion => {
@@ -227,9 +229,9 @@ pub fn clean_up_keeping(
             if summary {
                 travelled.max(translation::clamp_to_range(result, body, source, keep))
             } else if config.turn_back {
-                let turned = turn::turn_back(result, body, source, keep);
+                let turned = turn::turn_back(result, body, source, &mut kept);
                 let held = if turned > 0 {
-                    translation::clamp_to_range(result, body, source, keep)
+                    translation::clamp_to_range(result, body, source, &kept)
                 } else {
                     0
                 };
@@ -253,7 +255,7 @@ pub fn clean_up_keeping(
             body,
             &source.foot_floors,
             ease_frames,
-            keep,
+            &kept,
             source.foot_sliding.map(|s| s * body.body_height * result.frame_time_secs()),
             PIN_STEP_SHARE * source.largest_jump * body.body_height,
         );
@@ -267,7 +269,7 @@ pub fn clean_up_keeping(
     // it along the pinned poses first, and fade the pins back only where that is not enough.
     let frames_evened = frames_evened
         + if config.even_pops && config.pin_feet {
-            even::even_out_jumps(result, body, source.largest_jump, site_limit, keep)
+            even::even_out_jumps(result, body, source.largest_jump, site_limit, &kept)
         } else {
             0
         };

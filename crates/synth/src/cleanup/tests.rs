@@ -534,13 +534,20 @@ fn a_locomotion_expansion_turns_round_and_keeps_its_pace() {
     let long = shift_root(&demo.motion.select_frames(&frames), |frame| {
         DVec3::new(0.0, 0.0, step * frame as f64)
     });
-    let clean = |config: &CleanupConfig| {
+    let clean_keeping = |config: &CleanupConfig, keep: &[bool]| {
         let mut result = long.clone();
+        let (body, feet, stats) = (&source.body, &source.feet, &source.stats);
         let report =
-            clean_up(&mut result, &contacts, &source.body, &source.feet, &source.stats, config)
-                .unwrap();
+            clean_up_keeping(&mut result, &contacts, body, feet, stats, config, keep).unwrap();
         (result, report)
     };
+    let clean = |config: &CleanupConfig| clean_keeping(config, &[]);
+    // Every frame marked as a kept copy (as a content plan marks its pieces): the turn goes
+    // through them and their feet are pinned where they turn.
+    let (_, kept) = clean_keeping(&CleanupConfig::default(), &vec![true; long.num_frames()]);
+    assert!(kept.root_drift_after.unwrap() <= 1.2, "kept: drift {:?}", kept.root_drift_after);
+    let sliding = kept.foot_sliding_ratio_after.unwrap();
+    assert!(sliding <= 1.1, "kept: foot sliding {sliding}x the source's");
     let (result, report) = clean(&CleanupConfig::default());
     let (before, after) = (report.root_drift_before.unwrap(), report.root_drift_after.unwrap());
     assert!(before > 2.5, "the expansion should walk out of the range: {before}");

@@ -11,14 +11,16 @@
 //! `R` about its mean within the look-ahead, a turn starts: from then on the rest of the motion
 //! (root path and root heading) is rotated about up by an angle that grows smoothly
 //! (`3u^2 - 2u^3`) to the one that points the course at the centre. The turn's mean rate keeps
-//! its radius near [`RADIUS_SHARE`] of `R` within [`RATE_RANGE`], and the look-ahead covers the
-//! turn's reach, so the result stays within about `R`. Frames marked as kept (exact copies of
-//! the source) turn rigidly: the turn pauses over them. The feet are pinned afterwards, so the
-//! turn does not slide them.
+//! its radius at [`REACH_TURNS`] times the body's horizontal reach, within [`RADIUS_SHARES`]
+//! of `R` (and the rate within [`RATE_RANGE`]), and the look-ahead covers the
+//! turn's reach, so the result stays within about `R`. A frame that turns progressively is no
+//! longer an exact copy of the source: it loses its kept mark, so that the feet are pinned
+//! there afterwards and the turn does not slide them (a kept run turned by a constant angle
+//! stays kept).
 
 use mosum_features::BodyFrame;
 use mosum_features::body::{rotate_plane, wrap_angle};
-use mosum_motion::Motion;
+use mosum_motion::{Motion, world_positions};
 
 use super::measure::{TRAVEL_SMOOTH_SECS, distance, half_window, moving_average, root_path};
 use super::stats::SourceStats;
@@ -26,11 +28,18 @@ use super::stats::SourceStats;
 /// A result whose root stays within this multiple of the source's furthest distance is left
 /// alone (the drift check allows 1.2).
 const TURN_LIMIT: f64 = 1.05;
-/// The turn's radius, as a share of the source's furthest root distance.
-const RADIUS_SHARE: f64 = 0.3;
-/// Bounds of the turn's mean rate, radians per second: never slower than a stroll's wide arc,
-/// never faster than half a turn in 1.6 s (its peak is 1.5 times the mean).
-const RATE_RANGE: (f64, f64) = (0.5, 2.0);
+/// Bounds of the turn's radius, as shares of the source's furthest root distance: within them,
+/// the radius is [`REACH_TURNS`] times the body's horizontal reach.
+const RADIUS_SHARES: (f64, f64) = (0.3, 0.5);
+/// The turn's radius over the body's horizontal reach (the furthest joint from the root on the
+/// floor plane): a joint that far out then moves at most half as fast again as the root from
+/// the turn, so a wide body (a crab) turns on a wider arc and does not play faster.
+const REACH_TURNS: f64 = 2.0;
+/// Bounds of the turn's mean rate, radians per second: never slower than a slow arc, never
+/// faster than half a turn in 1.6 s (its peak is 1.5 times the mean).
+const RATE_RANGE: (f64, f64) = (0.3, 2.0);
+/// Frames sampled for the body's horizontal reach.
+const REACH_SAMPLES: usize = 32;
 /// Half the span over which the course (direction of travel) is measured, seconds.
 const COURSE_SECS: f64 = 0.5;
 /// A course already within this angle of the centre is not turned, radians.
@@ -66,12 +75,12 @@ impl Turn {
 /// Turns `motion` (a result of the source that `source` describes) back wherever its root
 /// would leave the source's floor range, see the module docs; returns the number of frames
 /// changed (0 when the root stays within [`TURN_LIMIT`] of the range). `keep`: one entry per
-/// frame (or empty); kept frames turn rigidly.
+/// frame (or empty); the frames that turn progressively are unmarked.
 pub(crate) fn turn_back(
     motion: &mut Motion,
     body: &BodyFrame,
     source: &SourceStats,
-    keep: &[bool],
+    keep: &mut [bool],
 ) -> usize {
     let path = root_path(motion, body);
     let n = path.len();
@@ -85,7 +94,19 @@ pub(crate) fn turn_back(
     }
     let dt = motion.frame_time_secs();
     let smooth = moving_average(&path, half_window(TRAVEL_SMOOTH_SECS, dt));
-    let angles = turn_angles(&smooth, keep, center, radius, dt);
+    let shares = RADIUS_SHARES;
+    let turn_radius =
+        (REACH_TURNS * reach(motion, body)).clamp(shares.0 * radius, shares.1 * radius);
+    let angles = turn_angles(&smooth, center, radius, turn_radius, dt);
+    if keep.len() == n {
+        for frame in 0..n {
+            let before = angles[frame.saturating_sub(1)];
+            let after = angles[(frame + 1).min(n - 1)];
+            if before != angles[frame] || after != angles[frame] {
+                keep[frame] = false;
+            }
+        }
+    }
     let turned = turned_path(&path, &angles);
     let mut changed = 0;
     for (frame, (&angle, point)) in angles.iter().zip(&turned).enumerate() {
@@ -99,6 +120,21 @@ pub(crate) fn turn_back(
         changed += 1;
     }
     changed
+}
+
+/// The furthest horizontal distance of a joint from the root over [`REACH_SAMPLES`] frames of
+/// `motion`, file units.
+fn reach(motion: &Motion, body: &BodyFrame) -> f64 {
+    let n = motion.num_frames();
+    let step = n.div_ceil(REACH_SAMPLES).max(1);
+    (0..n)
+        .step_by(step)
+        .flat_map(|frame| {
+            let joints = world_positions(motion, frame);
+            let root = body.plane(joints[0]);
+            joints.into_iter().map(move |p| distance(body.plane(p), root))
+        })
+        .fold(0.0, f64::max)
 }
 
 /// The path with each step (frame to frame) turned by the mean of its two frames' `angles`,
@@ -121,13 +157,12 @@ fn turned_path(path: &[[f64; 2]], angles: &[f64]) -> Vec<[f64; 2]> {
 /// smoothed path `smooth` (floor coordinates), see the module docs.
 fn turn_angles(
     smooth: &[[f64; 2]],
-    keep: &[bool],
     center: [f64; 2],
     radius: f64,
+    turn_radius: f64,
     dt: f64,
 ) -> Vec<f64> {
     let n = smooth.len();
-    let kept = |f: usize| keep.get(f).copied().unwrap_or(false);
     let lead = half_window(COURSE_SECS, dt).max(1);
     let mut angles = vec![0.0; n];
     let mut turned = smooth[0];
@@ -135,7 +170,7 @@ fn turn_angles(
     let mut angle = 0.0;
     for frame in 0..n {
         if frame > 0 {
-            if let Some(active) = turn.as_mut().filter(|_| !kept(frame)) {
+            if let Some(active) = turn.as_mut() {
                 angle = active.advance();
                 if active.finished() {
                     turn = None;
@@ -147,8 +182,9 @@ fn turn_angles(
             turned = [turned[0] + u, turned[1] + v];
         }
         angles[frame] = angle;
-        if turn.is_none() && !kept(frame) {
-            turn = start_turn(smooth, frame, turned, angle, lead, center, radius, dt);
+        if turn.is_none() {
+            let disk = (center, radius, turn_radius);
+            turn = start_turn(smooth, frame, turned, angle, lead, disk, dt);
         }
     }
     angles
@@ -156,18 +192,17 @@ fn turn_angles(
 
 /// The turn to start at `frame` (where the turned smoothed path is at `at`, turned by `angle`),
 /// if its course, carried on as the source's path goes, leaves the disk of `radius` about
-/// `center` within the turn's reach.
-#[allow(clippy::too_many_arguments)]
+/// `center` within the turn's reach; `disk` is `(center, radius, turn radius)`.
 fn start_turn(
     smooth: &[[f64; 2]],
     frame: usize,
     at: [f64; 2],
     angle: f64,
     lead: usize,
-    center: [f64; 2],
-    radius: f64,
+    disk: ([f64; 2], f64, f64),
     dt: f64,
 ) -> Option<Turn> {
+    let (center, radius, turn_radius) = disk;
     let n = smooth.len();
     let (back, ahead) = (frame.saturating_sub(lead), (frame + lead).min(n - 1));
     if ahead <= back {
@@ -178,7 +213,7 @@ fn start_turn(
     if speed.is_nan() || speed <= 1e-9 * radius {
         return None;
     }
-    let rate = (speed / (RADIUS_SHARE * radius)).clamp(RATE_RANGE.0, RATE_RANGE.1);
+    let rate = (speed / turn_radius).clamp(RATE_RANGE.0, RATE_RANGE.1);
     let reach = ((1.0 / rate + MARGIN_SECS) / dt).ceil() as usize;
     let origin = smooth[frame];
     let leaves = (frame..(frame + reach).min(n)).any(|f| {
@@ -219,7 +254,7 @@ mod tests {
         // Source: 10 s at 1 unit per second along x, from -5 to 5: mean 0, furthest 5.
         let (center, radius) = ([0.0, 0.0], 5.0);
         let walk: Vec<[f64; 2]> = (0..600).map(|f| [-5.0 + f as f64 * dt, 0.0]).collect();
-        let angles = turn_angles(&walk, &[], center, radius, dt);
+        let angles = turn_angles(&walk, center, radius, 0.3 * radius, dt);
         let turned = turned_path(&walk, &angles);
         let furthest = turned.iter().map(|&p| distance(p, center)).fold(0.0, f64::max);
         assert!(furthest <= 1.1 * radius, "furthest {furthest}");
@@ -237,19 +272,13 @@ mod tests {
         assert!(back < 0.2 * radius, "never came back: {back}");
     }
 
-    /// A path that stays inside the disk is not turned, and kept frames turn rigidly.
+    /// A path that stays inside the disk is not turned.
     #[test]
-    fn paths_inside_stay_and_kept_frames_hold_their_angle() {
+    fn a_path_inside_the_range_is_not_turned() {
         let dt = 1.0 / 30.0;
         let circle: Vec<[f64; 2]> = (0..300)
             .map(|f| [2.0 * (f as f64 * 0.02).cos(), 2.0 * (f as f64 * 0.02).sin()])
             .collect();
-        assert!(turn_angles(&circle, &[], [0.0, 0.0], 2.5, dt).iter().all(|&a| a == 0.0));
-        let walk: Vec<[f64; 2]> = (0..600).map(|f| [-5.0 + f as f64 * dt, 0.0]).collect();
-        let mut keep = vec![false; 600];
-        keep[240..330].fill(true);
-        let angles = turn_angles(&walk, &keep, [0.0, 0.0], 5.0, dt);
-        assert!(angles[240..330].windows(2).all(|w| w[0] == w[1]), "kept frames turned");
-        assert!(angles.iter().any(|a| a.abs() > 2.5));
+        assert!(turn_angles(&circle, [0.0, 0.0], 2.5, 0.75, dt).iter().all(|&a| a == 0.0));
     }
 }
