@@ -673,9 +673,10 @@ fn loose_plan_configs() -> [PlanConfig; 2] {
     ]
 }
 
-/// Of `first` (the default [`balanced_plan`]) and the plans at [`loose_plan_configs`], the one
-/// whose played speed lies nearest the source's (least `|ln played_speed|`); the loose ones are
-/// planned only when `first` is off by more than [`speed_check::TOLERANCE`].
+/// Of `first` (the default [`balanced_plan`]), the plans at [`loose_plan_configs`] and, for an
+/// expansion, the loop chain, the one whose played speed lies nearest the source's (least
+/// `|ln played_speed|`); the others are planned only when `first` is off by more than
+/// [`speed_check::TOLERANCE`].
 fn nearest_speed_plan(
     motion: &Motion,
     body: &BodyFrame,
@@ -697,6 +698,27 @@ fn nearest_speed_plan(
         }
     }
     best
+}
+
+/// For an expansion of `motion` to `target` frames, the loop chain ([`plan::loop_chain`]: the
+/// clip with one long loop, chosen for speed), unless `tried` (the plan already tried) is one:
+/// where every loop of the planner lies in calm (or lively) material, the chain's loop can take
+/// in both. Its blends over a costlier seam take more motion out than the plan's estimate
+/// counts, so it is measured as another candidate, not ranked by that estimate.
+fn chain_plan(
+    motion: &Motion,
+    body: &BodyFrame,
+    target: usize,
+    tried: Option<&plan::Plan>,
+) -> Option<plan::Plan> {
+    if target <= motion.num_frames() {
+        return None;
+    }
+    let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
+    let times = |p: &plan::Plan| p.time_map().times().to_vec();
+    plan::loop_chain(&input, target, &PlanConfig::default()).ok().filter(|plan| {
+        plan.time_map().len() == target && tried.is_none_or(|t| times(t) != times(plan))
+    })
 }
 
 /// Source times (frames of `motion`) of [`balanced_plan`], for [`patch::PatchInit::Planned`];
@@ -830,26 +852,25 @@ fn speed_checked(
                 }
                 Alternative::Plan if large => continue,
                 Alternative::Plan => {
-                    let Some(plan) = nearest_speed_plan(
-                        post.internal,
-                        body,
-                        post.internal_target,
-                        balanced.as_ref().map(|(p, _)| p),
-                    ) else {
-                        continue;
-                    };
-                    let plan = &plan;
-                    let polished = polished(post.features, plan)?;
-                    let (motion, contacts) = rendered_plan(post.internal, post.features, plan)?;
-                    let rendered = Synthesized::of_plan(motion, contacts, plan, None);
-                    for (name, result) in [
-                        (speed_check::PLAN_NAME, polished),
-                        (speed_check::RENDERED_PLAN_NAME, rendered),
-                    ] {
-                        let finished = post.finish(&result, None)?;
-                        let drift = finished.cleanup.root_drift_after;
-                        candidates.push(meter.measure(name, &finished.output, drift));
-                        results.push((result, finished));
+                    let (internal, target) = (post.internal, post.internal_target);
+                    let nearest =
+                        nearest_speed_plan(internal, body, target, balanced.as_ref().map(|p| &p.0));
+                    let chain = chain_plan(internal, body, target, nearest.as_ref());
+                    let names = [speed_check::PLAN_NAME, speed_check::RENDERED_PLAN_NAME];
+                    let plans = nearest.map(|p| (p, names)).into_iter();
+                    for (plan, [polished_name, rendered_name]) in
+                        plans.chain(chain.map(|p| (p, speed_check::CHAIN_NAMES)))
+                    {
+                        let polished = polished(post.features, &plan)?;
+                        let (motion, contacts) = rendered_plan(internal, post.features, &plan)?;
+                        let rendered = Synthesized::of_plan(motion, contacts, &plan, None);
+                        for (name, result) in [(polished_name, polished), (rendered_name, rendered)]
+                        {
+                            let finished = post.finish(&result, None)?;
+                            let drift = finished.cleanup.root_drift_after;
+                            candidates.push(meter.measure(name, &finished.output, drift));
+                            results.push((result, finished));
+                        }
                     }
                     continue;
                 }

@@ -113,6 +113,13 @@ pub(crate) const PLAN_NAME: &str = "a speed-balanced plan, polished at its seams
 /// travel over each blend, and pose space keeps it.
 pub(crate) const RENDERED_PLAN_NAME: &str = "a speed-balanced plan, rendered in pose space";
 
+/// The report's names of the loop chain ([`crate::plan::loop_chain`]: the clip with one long
+/// loop, chosen for speed), polished and rendered as the plan is, also tried for expansions.
+pub(crate) const CHAIN_NAMES: [&str; 2] = [
+    "the clip with one long loop, polished at its seams",
+    "the clip with one long loop, rendered in pose space",
+];
+
 /// The alternatives, in the order they are synthesized.
 pub(crate) const ALTERNATIVES: [Alternative; 4] =
     [Alternative::Alpha1, Alternative::OtherInit, Alternative::Chunks, Alternative::Plan];

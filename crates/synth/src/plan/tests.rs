@@ -583,14 +583,20 @@ fn loop_chain_plays_the_clip_once_then_one_long_loop_at_speed_1() {
         assert!(p.pieces.iter().all(|piece| (piece.speed - 1.0).abs() < 1e-12), "{:?}", p.pieces);
         assert_eq!(p.pieces[0].source.start, 0);
         // Every replay is the same loop, at least a third of the clip long (the last one cut
-        // short), and the route is continuous inside each piece.
-        for piece in &p.pieces[1..] {
+        // short), then maybe the rest of the clip from where the loop ends.
+        let first_end = p.pieces[0].source.end;
+        let tail = p.pieces.last().filter(|t| p.pieces.len() > 2 && t.source.start == first_end);
+        let replays = &p.pieces[1..p.pieces.len() - usize::from(tail.is_some())];
+        for piece in replays {
             assert_eq!(piece.source.start, p.pieces[1].source.start);
-            if piece.source.end == p.pieces[0].source.end {
+            if piece.source.end == first_end {
                 assert!(3 * piece.source.len() >= n, "{:?}", piece.source);
             }
         }
-        assert!((p.played_speed - 1.0).abs() < 0.25, "{}", p.played_speed);
+        assert!((p.played_speed - 1.0).abs() < 0.05, "{target}: {}", p.played_speed);
+        let shown = times_shown(&p, n);
+        let missing = shown.iter().filter(|&&c| c == 0).count();
+        assert!(missing <= n / 20, "{target}: {missing} frames never shown");
     }
     assert!(loop_chain(&input(f, &[], &[]), n - 1, &config).is_err());
 }
@@ -645,4 +651,32 @@ fn uncut_boundaries_step_no_further_than_the_slack() {
         }
     }
     assert!(boundaries > 0, "no uncut boundary was tested");
+}
+
+/// A clip that holds still for its first half and dances for the second: a loop in the still
+/// half costs nothing but plays at a fraction of the clip's speed. The loop chain takes one
+/// over the dance instead (its seam priced against the median cut, not the tiny threshold of
+/// a clip whose still frames all match), plays at the clip's speed and shows every frame.
+#[test]
+fn a_loop_chain_loops_where_the_clip_moves_when_its_still_half_loops_for_free() {
+    let f = fixture();
+    let n = 600;
+    let frames: Vec<usize> = (0..n).map(|i| if i < n / 2 { 0 } else { i }).collect();
+    let motion = f.motion.select_frames(&frames);
+    let input = PlanInput {
+        motion: &motion,
+        uniqueness: &[],
+        protected: &[],
+        keep: &[],
+        drop: &[],
+        body: &f.body,
+    };
+    for target in [2 * n, 3 * n + 7] {
+        let p = loop_chain(&input, target, &PlanConfig::default()).unwrap();
+        assert_eq!(p.time_map().len(), target);
+        assert!((p.played_speed - 1.0).abs() < 0.1, "{target}: played {}", p.played_speed);
+        let shown = times_shown(&p, n);
+        let missing = shown.iter().filter(|&&c| c == 0).count();
+        assert!(missing <= n / 20, "{target}: {missing} frames never shown: {:?}", p.pieces);
+    }
 }
