@@ -10,7 +10,8 @@
 //! source's speed whose largest step is no larger and whose root stays in the source's range
 //! (not in GenMM). A summary tries alpha 1, the other initialization, 1 s chunks and a
 //! speed-balanced plan without synthesis (polished in feature space, and rendered in pose
-//! space); an expansion only the chunks and the plan, which play every part of the clip.
+//! space); an expansion only the chunks, the plan and the loop chain (the clip with one long
+//! loop, chosen for speed), which play every part of the clip, or nearly.
 //!
 //! *Measured here* (`mosum eval`, joint speed over the source's, 0.5x, first candidate ->
 //! alpha 1): cmu_martial_04 1.11 -> 0.99, pirouette 1.09 -> 0.95, formats/A_test 1.24 -> 0.90,
@@ -45,9 +46,10 @@ const MIN_GAIN: f64 = 0.02;
 const DRIFT_LIMIT: f64 = 1.2;
 
 /// Share by which an alternative's root drift may exceed the first candidate's when that is
-/// above [`DRIFT_LIMIT`] (a locomotion expansion travels out of the source's range by design:
-/// *measured here*, the first 6 s of cmu_martial_04 at 2x, 2.56 from the first candidate and
-/// 2.57 from 1 s chunks, which played at 0.93 of the source's speed instead of 0.89).
+/// above [`DRIFT_LIMIT`] (a locomotion expansion walked out of the source's range before the
+/// clean-up turned it round: *measured here*, the first 6 s of cmu_martial_04 at 2x, 2.56
+/// from the first candidate and 2.57 from 1 s chunks, which played at 0.93 of the source's
+/// speed instead of 0.89; or with `--walk-on`).
 const DRIFT_SLACK: f64 = 1.05;
 
 /// One synthesized candidate, measured.
