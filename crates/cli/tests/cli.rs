@@ -457,3 +457,99 @@ fn a_crab_stands_on_its_eight_legs_and_retimes() {
         }
     }
 }
+
+/// A leg of [`quadruped_bvh`] at `offset` from its parent, `indent` spaces in.
+fn quadruped_leg(name: &str, offset: [f64; 3], indent: usize) -> String {
+    let pad = " ".repeat(indent);
+    let channels = "CHANNELS 3 Zrotation Xrotation Yrotation";
+    let [x, y, z] = offset;
+    let mut text = format!("{pad}JOINT {name}Upper\n{pad}{{\n{pad}  OFFSET {x} {y} {z}\n");
+    text += &format!("{pad}  {channels}\n{pad}  JOINT {name}Lower\n{pad}  {{\n");
+    text += &format!("{pad}    OFFSET 0 -20 0\n{pad}    {channels}\n{pad}    JOINT {name}Paw\n");
+    text += &format!("{pad}    {{\n{pad}      OFFSET 0 -20 2\n{pad}      {channels}\n");
+    text += &format!("{pad}      End Site\n{pad}      {{\n{pad}        OFFSET 0 -3 4\n");
+    text += &format!("{pad}      }}\n{pad}    }}\n{pad}  }}\n{pad}}}\n");
+    text
+}
+
+/// A four-legged animal (pelvis, tail, spine, chest, neck, head; legs of upper, lower and paw
+/// named `...Paw`), Y up, walking along +Z at 50 units per second with a four-beat gait (each
+/// paw swings forward for 30% of a 1 s cycle and stands otherwise): 300 frames at 30 fps.
+fn quadruped_bvh() -> String {
+    let channels = "CHANNELS 3 Zrotation Xrotation Yrotation";
+    let mut text = String::from("HIERARCHY\nROOT Pelvis\n{\n  OFFSET 0 0 0\n");
+    text += "  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+    text += &quadruped_leg("LeftHind", [8.0, -4.0, 0.0], 2);
+    text += &quadruped_leg("RightHind", [-8.0, -4.0, 0.0], 2);
+    text += &format!("  JOINT Tail\n  {{\n    OFFSET 0 2 -6\n    {channels}\n");
+    text += "    End Site\n    {\n      OFFSET 0 4 -25\n    }\n  }\n";
+    text += &format!("  JOINT Spine\n  {{\n    OFFSET 0 2 10\n    {channels}\n");
+    text += &format!("    JOINT Chest\n    {{\n      OFFSET 0 0 30\n      {channels}\n");
+    text += &quadruped_leg("LeftFore", [8.0, -4.0, 0.0], 6);
+    text += &quadruped_leg("RightFore", [-8.0, -4.0, 0.0], 6);
+    text += &format!("      JOINT Neck\n      {{\n        OFFSET 0 4 6\n        {channels}\n");
+    text += &format!("        JOINT Head\n        {{\n          OFFSET 0 12 8\n");
+    text += &format!("          {channels}\n          End Site\n          {{\n");
+    text += "            OFFSET 0 0 12\n          }\n        }\n      }\n    }\n  }\n}\n";
+    text += "MOTION\nFrames: 300\nFrame Time: 0.0333333\n";
+    let tau = std::f64::consts::TAU;
+    for f in 0..300 {
+        let t = f as f64 / 30.0;
+        let mut row = vec![0.0, 47.0 + 0.8 * (tau * 2.0 * t).sin(), 50.0 * t];
+        row.extend([2.0 * (tau * t).sin(), 0.0, 0.0]);
+        let leg = |phase: f64| {
+            let p = (t + phase).fract();
+            let (swing, knee) = if p < 0.3 {
+                let s = p / 0.3;
+                (25.0 - 50.0 * s, 30.0 * (std::f64::consts::PI * s).sin())
+            } else {
+                (-25.0 + 50.0 * (p - 0.3) / 0.7, 0.0)
+            };
+            [0.0, swing, 0.0, 0.0, -knee, 0.0, 0.0, 0.5 * knee, 0.0]
+        };
+        row.extend(leg(0.75)); // left hind
+        row.extend(leg(0.25)); // right hind
+        row.extend([0.0, 10.0 * (tau * t).sin(), 15.0 * (tau * 0.5 * t).sin()]);
+        row.extend([0.0; 6]); // spine, chest
+        row.extend(leg(0.0)); // left fore
+        row.extend(leg(0.5)); // right fore
+        row.extend([0.0; 3]); // neck
+        row.extend([0.0, 5.0 * (tau * 2.0 * t).sin(), 0.0]);
+        let line: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
+        text += &line.join(" ");
+        text.push('\n');
+    }
+    text
+}
+
+/// Issue 3 on a quadruped: its four paws are found by name and stand, and a walk summarized
+/// and expanded keeps its feet, its root within 1.2x of the source's range (the expansion turns
+/// round) and its speed, by both methods.
+#[test]
+fn a_walking_quadruped_retimes_on_its_own_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("dog.bvh"), quadruped_bvh()).unwrap();
+    let out = mosum(&["info", "dog.bvh"], dir.path());
+    assert_eq!(code(&out), 0, "{}", stderr(&out));
+    let info = stdout(&out);
+    assert!(info.contains("4 (found by names)"), "{info}");
+    for method in ["content", "patch"] {
+        for (scale, frames) in [("0.5", 150), ("2", 600)] {
+            let name = format!("dog-{method}-{scale}.bvh");
+            let args = ["fit", "dog.bvh", "--scale", scale, "--method", method, "-o", &name];
+            let out = mosum(&args, dir.path());
+            assert_eq!(code(&out), 0, "{method} {scale}: {}", stderr(&out));
+            assert_eq!(common::frames(&dir.path().join(&name)), frames, "{method} {scale}");
+            let eval = mosum(&["eval", "dog.bvh", &name, "--json"], dir.path());
+            assert_eq!(code(&eval), 0, "{}", stderr(&eval));
+            let eval: serde_json::Value = serde_json::from_str(&stdout(&eval)).unwrap();
+            let ratio = |what: &str| eval["physical"][what]["ratio"].as_f64().unwrap();
+            let case = format!("{method} {scale}");
+            assert!(ratio("drift") <= 1.2, "{case}: drift {}", ratio("drift"));
+            assert!(ratio("foot_sliding") <= 1.1, "{case}: sliding {}", ratio("foot_sliding"));
+            assert!(ratio("largest_jump") <= 1.0 + 1e-6, "{case}: jump {}", ratio("largest_jump"));
+            let speed = ratio("joint_speed");
+            assert!((0.9..=1.1).contains(&speed), "{case}: joint speed {speed}");
+        }
+    }
+}
