@@ -488,7 +488,7 @@ fn quadruped_bvh() -> String {
     text += &quadruped_leg("LeftFore", [8.0, -4.0, 0.0], 6);
     text += &quadruped_leg("RightFore", [-8.0, -4.0, 0.0], 6);
     text += &format!("      JOINT Neck\n      {{\n        OFFSET 0 4 6\n        {channels}\n");
-    text += &format!("        JOINT Head\n        {{\n          OFFSET 0 12 8\n");
+    text += "        JOINT Head\n        {\n          OFFSET 0 12 8\n";
     text += &format!("          {channels}\n          End Site\n          {{\n");
     text += "            OFFSET 0 0 12\n          }\n        }\n      }\n    }\n  }\n}\n";
     text += "MOTION\nFrames: 300\nFrame Time: 0.0333333\n";
