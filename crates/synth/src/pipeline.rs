@@ -700,25 +700,37 @@ fn nearest_speed_plan(
     best
 }
 
-/// For an expansion of `motion` to `target` frames, the loop chain ([`plan::loop_chain`]: the
-/// clip with one long loop, chosen for speed), unless `tried` (the plan already tried) is one:
-/// where every loop of the planner lies in calm (or lively) material, the chain's loop can take
-/// in both. Its blends over a costlier seam take more motion out than the plan's estimate
-/// counts, so it is measured as another candidate, not ranked by that estimate.
-fn chain_plan(
+/// The plan of one loop or one cut for `motion` at `target` frames, chosen for speed, unless
+/// `tried` (the plan already tried) is it: for an expansion the loop chain
+/// ([`plan::loop_chain`]: where every loop of the planner lies in calm, or lively, material,
+/// the chain's one long loop can take in both), for a summary two excerpts
+/// ([`plan::two_excerpts`]: the summary planner's speed balance cannot keep half of a short
+/// clip's one burst). Their blends over a costlier seam take more motion out than the plans'
+/// estimate counts, so they are measured as more candidates, not ranked by that estimate.
+fn one_seam_plan(
     motion: &Motion,
     body: &BodyFrame,
     target: usize,
     tried: Option<&plan::Plan>,
-) -> Option<plan::Plan> {
-    if target <= motion.num_frames() {
-        return None;
-    }
+) -> Option<(plan::Plan, [&'static str; 2])> {
     let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
+    let config = PlanConfig::default();
+    let frames = motion.num_frames();
+    let (made, names) = match target.cmp(&frames) {
+        std::cmp::Ordering::Greater => {
+            (plan::loop_chain(&input, target, &config), speed_check::CHAIN_NAMES)
+        }
+        std::cmp::Ordering::Less => {
+            (plan::two_excerpts(&input, target, &config), speed_check::EXCERPT_NAMES)
+        }
+        std::cmp::Ordering::Equal => return None,
+    };
     let times = |p: &plan::Plan| p.time_map().times().to_vec();
-    plan::loop_chain(&input, target, &PlanConfig::default()).ok().filter(|plan| {
-        plan.time_map().len() == target && tried.is_none_or(|t| times(t) != times(plan))
-    })
+    made.ok()
+        .filter(|plan| {
+            plan.time_map().len() == target && tried.is_none_or(|t| times(t) != times(plan))
+        })
+        .map(|plan| (plan, names))
 }
 
 /// Source times (frames of `motion`) of [`balanced_plan`], for [`patch::PatchInit::Planned`];
@@ -855,12 +867,10 @@ fn speed_checked(
                     let (internal, target) = (post.internal, post.internal_target);
                     let nearest =
                         nearest_speed_plan(internal, body, target, balanced.as_ref().map(|p| &p.0));
-                    let chain = chain_plan(internal, body, target, nearest.as_ref());
+                    let other = one_seam_plan(internal, body, target, nearest.as_ref());
                     let names = [speed_check::PLAN_NAME, speed_check::RENDERED_PLAN_NAME];
                     let plans = nearest.map(|p| (p, names)).into_iter();
-                    for (plan, [polished_name, rendered_name]) in
-                        plans.chain(chain.map(|p| (p, speed_check::CHAIN_NAMES)))
-                    {
+                    for (plan, [polished_name, rendered_name]) in plans.chain(other) {
                         let polished = polished(post.features, &plan)?;
                         let (motion, contacts) = rendered_plan(internal, post.features, &plan)?;
                         let rendered = Synthesized::of_plan(motion, contacts, &plan, None);

@@ -122,6 +122,13 @@ pub(crate) const CHAIN_NAMES: [&str; 2] = [
     "the clip with one long loop, rendered in pose space",
 ];
 
+/// The report's names of two excerpts of the clip joined by one cut
+/// ([`crate::plan::two_excerpts`], chosen for speed), also tried for summaries.
+pub(crate) const EXCERPT_NAMES: [&str; 2] = [
+    "two excerpts of the clip, polished at their seam",
+    "two excerpts of the clip, rendered in pose space",
+];
+
 /// The alternatives, in the order they are synthesized.
 pub(crate) const ALTERNATIVES: [Alternative; 4] =
     [Alternative::Alpha1, Alternative::OtherInit, Alternative::Chunks, Alternative::Plan];

@@ -137,7 +137,9 @@ fn a_summary_that_every_synthesis_plays_too_fast_keeps_a_balanced_plan() {
     // plays at 1.13-1.17 of its speed, the plan at 0.96.
     let motion = sub_clip(&path, 360..648);
     let check = checked_patch(&motion, 0.5);
-    assert!(check.candidates[check.chosen].name.contains("speed-balanced plan,"), "{check:?}");
+    let chosen = &check.candidates[check.chosen].name;
+    let unsynthesized = ["speed-balanced plan,", "two excerpts"];
+    assert!(unsynthesized.iter().any(|w| chosen.contains(w)), "{check:?}");
     let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
     assert!(first.speed_ratio > 1.1, "{first:?}");
     assert!((chosen.speed_ratio - 1.0).abs() < 0.08, "{chosen:?}");
@@ -185,12 +187,13 @@ fn a_plan_rendered_in_pose_space_keeps_the_travel_that_a_feature_crossfade_loses
     let motion = sub_clip(&path, 0..1440);
     let check = checked_patch(&motion, 0.5);
     let named = |part: &str| check.candidates.iter().find(|c| c.name.contains(part)).unwrap();
-    let (polished, rendered) = (named("polished"), named("rendered"));
-    assert_eq!(check.candidates[check.chosen], *rendered, "{check:?}");
+    let (polished, rendered) = (named("plan, polished"), named("plan, rendered"));
     let error = |c: &mosum_synth::speed_check::Candidate| {
         (c.speed_ratio - 1.0).abs().max((c.speed_ratio_resampled.unwrap() - 1.0).abs())
     };
     assert!(error(rendered) < 0.06 && error(polished) > 0.1, "{check:?}");
+    // Kept: the rendered plan, or another candidate nearer the source's speed.
+    assert!(error(&check.candidates[check.chosen]) <= error(rendered), "{check:?}");
 }
 
 #[test]
@@ -237,4 +240,21 @@ fn a_walk_expanded_turns_round_on_the_sources_floor_at_its_pace() {
         assert!((0.93..=1.05).contains(&pace), "{name}: path speed {pace} of walking on");
         assert!((0.9..=1.1).contains(&speed), "{name}: joint speed {speed}");
     }
+}
+
+/// A short clip that is calm but for one burst (formats/test_mocapbank, seconds 7-15: a burst
+/// of 3.6x the clip's mean joint speed over 2 s): its 0.5x summary must keep about half of the
+/// burst. Every synthesis keeps all of it (measured here: 1.68-1.73 of the clip's speed) and the
+/// summary plan too much of it (1.27); two excerpts joined by one cut play at 0.94.
+#[test]
+fn a_short_clips_summary_keeps_its_one_burst_in_proportion() {
+    let test = "a_short_clips_summary_keeps_its_one_burst_in_proportion";
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/test_mocapbank.bvh") else { return };
+    let motion = sub_clip(&path, 210..450);
+    let check = checked_patch(&motion, 0.5);
+    let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
+    assert!(first.speed_ratio > 1.15, "{first:?}");
+    assert!(chosen.name.contains("two excerpts"), "{check:?}");
+    assert!((chosen.speed_ratio - 1.0).abs() <= 0.1, "{chosen:?}");
+    assert!(chosen.jump_ratio <= 1.0, "{chosen:?}");
 }

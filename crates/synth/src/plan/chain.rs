@@ -20,7 +20,7 @@ use super::{Context, PlanError};
 
 /// Weight of the played speed's distance from the clip's (1 = 0.05 off) against the cut cost
 /// (1 = the cut threshold): a calm loop replayed slows the whole result.
-const SPEED_WEIGHT: f64 = 20.0;
+pub(super) const SPEED_WEIGHT: f64 = 20.0;
 
 /// Shortest loop as a share of the clip.
 const MIN_LOOP_SHARE: f64 = 1.0 / 3.0;
@@ -40,14 +40,8 @@ pub(super) fn chain(context: &Context, target: usize, excursion: f64) -> Result<
     }
     let min_loop = ((s as f64 * MIN_LOOP_SHARE).ceil() as usize).max(context.frames.min_run);
     let costs = &context.costs;
-    // Mean joint speed of the played frames against the clip's, from the per-frame energy
-    // (joint speed over the clip's mean, minus 1).
-    let mut prefix = vec![0.0f64; s + 1];
-    for (f, e) in context.energy.iter().enumerate() {
-        prefix[f + 1] = prefix[f] + 1.0 + e;
-    }
-    let mean = prefix[s] / s as f64;
-    let sum = |range: std::ops::Range<usize>| prefix[range.end] - prefix[range.start];
+    let speeds = SpeedSums::new(&context.energy);
+    let sum = |range: std::ops::Range<usize>| speeds.sum(range);
     let pairs = || {
         (min_loop.saturating_sub(1)..s.saturating_sub(1))
             .flat_map(|t| (0..=t.saturating_sub(min_loop)).map(move |b| (t, b)))
@@ -61,8 +55,7 @@ pub(super) fn chain(context: &Context, target: usize, excursion: f64) -> Result<
         .max(f64::from(costs.threshold()).max(1e-12));
     let score = |shape: &Shape| {
         let (t, b) = (shape.t, shape.b);
-        let played = shape.played(target, &sum);
-        let speed = if mean > 0.0 { played / target as f64 / mean } else { 1.0 };
+        let speed = speeds.ratio(shape.played(target, &sum), target);
         f64::from(costs.cost(t + 1, b)) / scale
             + SPEED_WEIGHT * (speed - 1.0).abs()
             + LEFT_OUT_WEIGHT * shape.left_out(s) as f64 / s as f64
@@ -77,8 +70,37 @@ pub(super) fn chain(context: &Context, target: usize, excursion: f64) -> Result<
     Ok(best.route(target))
 }
 
+/// Prefix sums of the per-frame joint speed over the clip's mean (`1 + energy`), for the mean
+/// speed of any set of played runs against the clip's.
+pub(super) struct SpeedSums {
+    prefix: Vec<f64>,
+    mean: f64,
+}
+
+impl SpeedSums {
+    pub(super) fn new(energy: &[f64]) -> SpeedSums {
+        let mut prefix = vec![0.0f64; energy.len() + 1];
+        for (f, e) in energy.iter().enumerate() {
+            prefix[f + 1] = prefix[f] + 1.0 + e;
+        }
+        let mean = prefix[energy.len()] / energy.len().max(1) as f64;
+        SpeedSums { prefix, mean }
+    }
+
+    /// The sum over frames `range`.
+    pub(super) fn sum(&self, range: std::ops::Range<usize>) -> f64 {
+        self.prefix[range.end] - self.prefix[range.start]
+    }
+
+    /// The mean speed of `frames` played frames whose sum is `played`, over the clip's (1 when
+    /// the clip does not move).
+    pub(super) fn ratio(&self, played: f64, frames: usize) -> f64 {
+        if self.mean > 0.0 { played / frames.max(1) as f64 / self.mean } else { 1.0 }
+    }
+}
+
 /// The median of `costs` (every [`MEDIAN_STRIDE`]th kept), 0 when there are none.
-fn median_cost(costs: impl Iterator<Item = f32>) -> f64 {
+pub(super) fn median_cost(costs: impl Iterator<Item = f32>) -> f64 {
     let mut kept: Vec<f32> = costs.step_by(MEDIAN_STRIDE).filter(|c| c.is_finite()).collect();
     if kept.is_empty() {
         return 0.0;

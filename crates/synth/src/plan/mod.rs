@@ -21,6 +21,7 @@ mod blend;
 mod chain;
 mod config;
 pub mod cost;
+mod excerpts;
 mod expand;
 pub mod segments;
 mod slack;
@@ -465,6 +466,21 @@ pub fn loop_chain(
     let protection = Protection::new(context.num_frames, &[], &[], &[])?;
     let route = chain::chain(&context, target_frames, config.weights.excursion)?;
     finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
+}
+
+/// A summary of `input` (nothing protected, kept or dropped is honoured) to `target_frames`:
+/// one or two excerpts of the clip joined by one cut, chosen for the played speed (see the
+/// `excerpts` module); for the patch speed check, where the summary plan's speed balance
+/// cannot reach the clip's speed.
+pub fn two_excerpts(
+    input: &PlanInput<'_>,
+    target_frames: usize,
+    config: &PlanConfig,
+) -> Result<Plan, PlanError> {
+    let context = checked_context(input, target_frames, config)?;
+    let protection = Protection::new(context.num_frames, &[], &[], &[])?;
+    let route = excerpts::two_excerpts(&context, target_frames)?;
+    finish(&context, protection, PlanKind::Summary, &route, 0, target_frames, config)
 }
 
 /// The context of a plan of `target_frames` frames, after checking the settings and the target.

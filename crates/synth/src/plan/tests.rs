@@ -680,3 +680,34 @@ fn a_loop_chain_loops_where_the_clip_moves_when_its_still_half_loops_for_free() 
         assert!(missing <= n / 20, "{target}: {missing} frames never shown: {:?}", p.pieces);
     }
 }
+
+/// A clip still but for one burst in its middle third: half of it at the clip's speed keeps
+/// about half of the burst. Two excerpts joined by one cut do, in order, at exact length.
+#[test]
+fn two_excerpts_keep_a_short_clips_one_burst_in_proportion() {
+    let f = fixture();
+    let frames: Vec<usize> = (0..600).map(|i| i.clamp(200, 399)).collect();
+    let motion = f.motion.select_frames(&frames);
+    let input = PlanInput {
+        motion: &motion,
+        uniqueness: &[],
+        protected: &[],
+        keep: &[],
+        drop: &[],
+        body: &f.body,
+    };
+    let config = PlanConfig::default();
+    for target in [300, 211] {
+        let p = two_excerpts(&input, target, &config).unwrap();
+        assert_eq!(p.kind, PlanKind::Summary);
+        assert_eq!(p.time_map().len(), target);
+        assert!((p.played_speed - 1.0).abs() < 0.1, "{target}: played {}", p.played_speed);
+        assert!((1..=2).contains(&p.pieces.len()), "{:?}", p.pieces);
+        let min_run = config.frames(motion.fps()).min_run;
+        for w in p.pieces.windows(2) {
+            assert!(w[0].source.end + min_run <= w[1].source.start, "{:?}", p.pieces);
+        }
+        assert!(p.pieces.iter().all(|q| q.source.len() >= min_run && q.speed == 1.0));
+    }
+    assert!(two_excerpts(&input, 600, &config).is_err());
+}

@@ -1,0 +1,64 @@
+//! The summary for clips whose summary plan cannot play at the clip's speed: one or two
+//! excerpts of the clip, in order, joined by one cut, every frame at speed 1. The summary's
+//! dynamic programme (`summarize`) prices the played energy with a Lagrangian weight
+//! (`balance`), which finds only plans on the lower convex hull of cost against energy; on a
+//! short clip that is calm but for one burst those are a calm excerpt and a lively one, and a
+//! plan that keeps half of each (one cut inside the burst) is never the optimum at any weight.
+//! Here every split is tried: `a..b` then `c..d` (`b <= c`, `(b - a) + (d - c)` the target)
+//! minimizing the cut's cost against the median over the cuts weighed, plus
+//! [`SPEED_WEIGHT`] times how far the played mean joint speed lies from the clip's. Pieces are at
+//! least `min_run` long, a cut skips at least `min_run` frames. On long clips the frames are
+//! tried on a grid of [`GRID`] positions.
+
+use super::chain::{SPEED_WEIGHT, SpeedSums, median_cost};
+use super::summarize::Route;
+use super::{Context, PlanError};
+
+/// Positions per frame index tried (a, b and c each step by `frames / GRID`, at least 1).
+const GRID: usize = 160;
+
+/// The route of `target` frames (`0 < target < context.num_frames`), or an error for a clip too
+/// short for pieces of `min_run`.
+pub(super) fn two_excerpts(context: &Context, target: usize) -> Result<Route, PlanError> {
+    let s = context.num_frames;
+    let min_run = context.frames.min_run.max(1);
+    if target == 0 || target >= s {
+        return Err(PlanError::Infeasible { target, reason: "excerpts only shorten".into() });
+    }
+    let speeds = SpeedSums::new(&context.energy);
+    let costs = &context.costs;
+    let step = s.div_ceil(GRID).max(1);
+    // (a, b, c): a..b, then c..c + target - (b - a).
+    let splits = || {
+        (0..s).step_by(step).flat_map(move |a| {
+            (a + min_run..=(a + target).saturating_sub(min_run)).step_by(step).flat_map(move |b| {
+                let rest = target - (b - a);
+                (b + min_run..=s.saturating_sub(rest)).step_by(step).map(move |c| (a, b, c))
+            })
+        })
+    };
+    let scale = median_cost(splits().map(|(_, b, c)| costs.cost(b, c)))
+        .max(f64::from(costs.threshold()).max(1e-12));
+    let speed_error = |played: f64| SPEED_WEIGHT * (speeds.ratio(played, target) - 1.0).abs();
+    let single = (0..=s - target)
+        .map(|a| {
+            (
+                speed_error(speeds.sum(a..a + target)),
+                std::iter::once(a..a + target).collect::<Route>(),
+            )
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0));
+    let split = splits()
+        .map(|(a, b, c)| {
+            let d = c + target - (b - a);
+            let played = speeds.sum(a..b) + speeds.sum(c..d);
+            // Playing c after b - 1 costs cost(b, c).
+            (f64::from(costs.cost(b, c)) / scale + speed_error(played), vec![a..b, c..d])
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0));
+    let best = match (single, split) {
+        (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
+        (x, y) => x.or(y),
+    };
+    best.map(|(_, route)| route).ok_or(PlanError::TooShort { frames: s, needed: min_run })
+}
