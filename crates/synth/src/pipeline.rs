@@ -642,7 +642,7 @@ fn balanced_plan_with(
     target: usize,
     config: &PlanConfig,
 ) -> Option<(plan::Plan, bool)> {
-    let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
+    let input = PlanInput::bare(motion, body);
     let (plan, chain) = match plan::plan(&input, target, config) {
         Ok(plan) => (plan, false),
         // No loop plan at all (a clip of a few seconds, no good cut points): the clip once and
@@ -713,7 +713,7 @@ fn one_seam_plan(
     target: usize,
     tried: Option<&plan::Plan>,
 ) -> Option<(plan::Plan, [&'static str; 2])> {
-    let input = PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body };
+    let input = PlanInput::bare(motion, body);
     let config = PlanConfig::default();
     let frames = motion.num_frames();
     let (made, names) = match target.cmp(&frames) {

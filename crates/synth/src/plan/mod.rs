@@ -79,6 +79,13 @@ pub struct PlanInput<'a> {
     pub body: &'a BodyFrame,
 }
 
+impl<'a> PlanInput<'a> {
+    /// `motion` with nothing unique, protected, kept or dropped: a plan of its material alone.
+    pub fn bare(motion: &'a Motion, body: &'a BodyFrame) -> PlanInput<'a> {
+        PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body }
+    }
+}
+
 /// Whether the plan shortens or lengthens the clip.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -663,14 +663,7 @@ fn a_loop_chain_loops_where_the_clip_moves_when_its_still_half_loops_for_free() 
     let n = 600;
     let frames: Vec<usize> = (0..n).map(|i| if i < n / 2 { 0 } else { i }).collect();
     let motion = f.motion.select_frames(&frames);
-    let input = PlanInput {
-        motion: &motion,
-        uniqueness: &[],
-        protected: &[],
-        keep: &[],
-        drop: &[],
-        body: &f.body,
-    };
+    let input = PlanInput::bare(&motion, &f.body);
     for target in [2 * n, 3 * n + 7] {
         let p = loop_chain(&input, target, &PlanConfig::default()).unwrap();
         assert_eq!(p.time_map().len(), target);
@@ -688,14 +681,7 @@ fn two_excerpts_keep_a_short_clips_one_burst_in_proportion() {
     let f = fixture();
     let frames: Vec<usize> = (0..600).map(|i| i.clamp(200, 399)).collect();
     let motion = f.motion.select_frames(&frames);
-    let input = PlanInput {
-        motion: &motion,
-        uniqueness: &[],
-        protected: &[],
-        keep: &[],
-        drop: &[],
-        body: &f.body,
-    };
+    let input = PlanInput::bare(&motion, &f.body);
     let config = PlanConfig::default();
     for target in [300, 211] {
         let p = two_excerpts(&input, target, &config).unwrap();
