@@ -3,6 +3,12 @@
 //! "What is measured" section. Run with `cargo bench -p mosum-cli --bench quality` (add a word
 //! after `--` to run only the clips whose path has it); the clips come from the shared folder
 //! (`MOSUM_TEST_DATA` or `../shared/bvh`).
+//!
+//! `-- --short` runs the same on [`SHORT`] pieces of 4-12 s cut from the clips (the clips that
+//! issue 3 is checked on may be a few seconds long, where a plan has few cut points) and ends
+//! with the figures that miss issue 3's bounds: foot sliding above 1.1x, drift above 1.2x, a
+//! jump above the source's largest at the input's rate, joint speed outside 0.9-1.1x at either
+//! rate.
 
 use std::path::Path;
 use std::process::Command;
@@ -22,6 +28,71 @@ const CLIPS: [&str; 11] = [
     "formats/test_freebvh.bvh",
 ];
 
+/// Pieces for `--short`: clip, first and last second.
+const SHORT: [(&str, f64, f64); 27] = [
+    ("cmu/01_01.bvh", 0.0, 11.0),
+    ("cmu/01_01.bvh", 11.0, 22.0),
+    ("cmu/01_03.bvh", 0.0, 12.0),
+    ("cmu/01_03.bvh", 12.0, 24.0),
+    ("cmu/01_03.bvh", 24.0, 36.0),
+    ("cmu/002_05.bvh", 0.0, 7.0),
+    ("cmu/002_05.bvh", 7.0, 15.0),
+    ("cmu/cmu_martial_04.bvh", 0.0, 5.0),
+    ("cmu/cmu_martial_04.bvh", 5.0, 10.0),
+    ("dance/ballet.bvh", 0.0, 12.0),
+    ("dance/ballet.bvh", 12.0, 24.0),
+    ("dance/ballet.bvh", 24.0, 36.0),
+    ("dance/cmu_05_20_daz.bvh", 0.0, 5.0),
+    ("dance/cmu_05_20_daz.bvh", 4.0, 9.0),
+    ("dance/cmu_salsa_10.bvh", 0.0, 5.0),
+    ("dance/cmu_salsa_10.bvh", 5.0, 10.0),
+    ("dance/dancing41-1.bvh", 0.0, 11.0),
+    ("dance/dancing41-1.bvh", 11.0, 22.0),
+    ("dance/pirouette.bvh", 0.0, 5.0),
+    ("formats/A_test.bvh", 0.0, 11.0),
+    ("formats/A_test.bvh", 11.0, 22.0),
+    ("formats/A_test.bvh", 22.0, 32.0),
+    ("formats/Boxing_Toes.bvh", 0.0, 10.0),
+    ("formats/Boxing_Toes.bvh", 10.0, 20.0),
+    ("formats/Boxing_Toes.bvh", 20.0, 30.0),
+    ("formats/test_mocapbank.bvh", 0.0, 8.0),
+    ("formats/test_mocapbank.bvh", 7.0, 15.0),
+];
+
+/// Writes seconds `from..to` of the clip at `path` (the frames it has) to `out`.
+fn cut(path: &Path, from: f64, to: f64, out: &Path) -> Result<(), String> {
+    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    let file = mosum_bvh::parse(&bytes, &Default::default()).map_err(|e| e.to_string())?.file;
+    let frame =
+        |secs: f64| ((secs / file.frame_time_secs()).round() as usize).min(file.num_frames());
+    let frames = frame(from)..frame(to);
+    let values: Vec<f64> = frames.clone().flat_map(|f| file.frame(f).to_vec()).collect();
+    let piece = mosum_bvh::BvhFile::new(
+        file.joints().to_vec(),
+        file.frame_time_secs(),
+        frames.len(),
+        values,
+    )
+    .map_err(|e| e.to_string())?;
+    std::fs::write(out, mosum_bvh::write(&piece)).map_err(|e| e.to_string())
+}
+
+/// The issue 3 bounds that the figures of one result miss, as words.
+fn misses(physical: &serde_json::Value, own: &serde_json::Value) -> Vec<String> {
+    let mut missed = Vec::new();
+    let mut check = |what: &str, value: Option<f64>, ok: &dyn Fn(f64) -> bool| {
+        if let Some(v) = value.filter(|v| !ok(*v)) {
+            missed.push(format!("{what} {v:.2}"));
+        }
+    };
+    check("sliding", number(physical, "foot_sliding"), &|v| v <= 1.1);
+    check("drift", number(physical, "drift"), &|v| v <= 1.2);
+    check("jump", number(own, "largest_jump"), &|v| v <= 1.0 + 1e-3);
+    check("speed", number(physical, "joint_speed"), &|v| (0.9..=1.1).contains(&v));
+    check("speed at own fps", number(own, "joint_speed"), &|v| (0.9..=1.1).contains(&v));
+    missed
+}
+
 /// `value[key]` as a number, or of `value[key].ratio` for the physical measures.
 fn number(value: &serde_json::Value, key: &str) -> Option<f64> {
     let field = &value[key];
@@ -32,8 +103,15 @@ fn cell(value: Option<f64>) -> String {
     value.map_or_else(|| "-".into(), |v| format!("{v:.2}"))
 }
 
-/// One table row: fit, eval, and the figures; `None` (with a reason) when a step failed.
-fn row(binary: &str, clip: &Path, method: &str, scale: &str, dir: &Path) -> Result<String, String> {
+/// One table row: fit, eval, and the figures, with the issue 3 bounds they miss; `Err` (with a
+/// reason) when a step failed.
+fn row(
+    binary: &str,
+    clip: &Path,
+    method: &str,
+    scale: &str,
+    dir: &Path,
+) -> Result<(String, Vec<String>), String> {
     let out = dir.join(format!("{method}-{scale}.bvh"));
     let fit = Command::new(binary)
         .args(["fit", "--quiet", "--force", "--method", method, "--scale", scale, "-o"])
@@ -72,7 +150,7 @@ fn row(binary: &str, clip: &Path, method: &str, scale: &str, dir: &Path) -> Resu
         cell(number(own, "joint_speed")),
         cell(number(own, "largest_jump")),
     ];
-    Ok(cells.join(" | "))
+    Ok((cells.join(" | "), misses(physical, own)))
 }
 
 fn main() {
@@ -88,23 +166,56 @@ fn main() {
             return;
         }
     };
-    let word = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let word = args.iter().find(|a| !a.starts_with('-'));
+    let short = args.iter().any(|a| a == "--short");
+    let chosen = |clip: &str| word.is_none_or(|w| clip.contains(w.as_str()));
+    let clips: Vec<(std::path::PathBuf, String)> = if short {
+        let mut pieces = Vec::new();
+        for (clip, from, to) in SHORT.iter().filter(|(c, _, _)| chosen(c)) {
+            let stem = Path::new(clip)
+                .file_stem()
+                .map_or_else(String::new, |s| s.to_string_lossy().into());
+            let name = format!("{stem} {from}-{to} s");
+            let out = dir.path().join(format!("{stem}-{from}.bvh"));
+            match cut(&data.join(clip), *from, *to, &out) {
+                Ok(()) => pieces.push((out, name)),
+                Err(reason) => println!("{name}: cannot cut: {reason}"),
+            }
+        }
+        pieces
+    } else {
+        let stem = |clip: &str| {
+            Path::new(clip).file_stem().map_or_else(String::new, |s| s.to_string_lossy().into())
+        };
+        CLIPS.iter().filter(|c| chosen(c)).map(|c| (data.join(c), stem(c))).collect()
+    };
     println!(
         "| clip | method | length | intact | appears | coverage | sliding | jerk | jump | speed \
          | matched | drift | speed, own fps | jump, own fps |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for clip in CLIPS.iter().filter(|c| word.as_ref().is_none_or(|w| c.contains(w.as_str()))) {
-        let path = data.join(clip);
-        let name =
-            Path::new(clip).file_stem().map_or_else(String::new, |s| s.to_string_lossy().into());
+    let (mut results, mut missed) = (0, Vec::new());
+    for (path, name) in &clips {
         for method in ["content", "patch"] {
             for scale in ["0.5", "2"] {
-                match row(binary, &path, method, scale, dir.path()) {
-                    Ok(cells) => println!("| {name} | {method} | {scale}x | {cells} |"),
+                match row(binary, path, method, scale, dir.path()) {
+                    Ok((cells, misses)) => {
+                        println!("| {name} | {method} | {scale}x | {cells} |");
+                        results += 1;
+                        if !misses.is_empty() {
+                            missed.push(format!("{name} {method} {scale}x: {}", misses.join(", ")));
+                        }
+                    }
                     Err(reason) => println!("| {name} | {method} | {scale}x | failed: {reason} |"),
                 }
             }
+        }
+    }
+    if short {
+        println!("\nissue 3 bounds missed by {} of {results} results:", missed.len());
+        for line in &missed {
+            println!("- {line}");
         }
     }
 }
