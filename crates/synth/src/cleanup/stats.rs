@@ -11,8 +11,11 @@ use super::measure::{
 };
 
 /// A source whose low-pass root path ends at least this many body heights from where it started
-/// may be locomotion (see [`MotionKind`]).
-pub const LOCOMOTION_MIN_NET_BODY_HEIGHTS: f64 = 1.0;
+/// may be locomotion (see [`MotionKind`]). Half a body height: with the net speed rule below it
+/// decides only clips under 4 s, such as a walk cycle of 1.75 s (formats/walk-cycle.bvh, 0.6
+/// body heights net), which at 1 body height counted as in place, so that its 2x expansion
+/// was held to the source's range and played at 0.66x its joint speed (1.04x as locomotion).
+pub const LOCOMOTION_MIN_NET_BODY_HEIGHTS: f64 = 0.5;
 /// ... whose net displacement is at least this share of the low-pass path length ...
 pub const LOCOMOTION_MIN_STRAIGHTNESS: f64 = 0.6;
 /// ... and whose net speed is at least this many body heights per second (a slow walk of
@@ -186,8 +189,10 @@ mod tests {
         // 0.05 body heights per frame at 10 fps: 0.5 body heights per second.
         let line: Vec<[f64; 2]> = (0..100).map(|i| [0.0, i as f64 * 0.05]).collect();
         assert_eq!(classify(&line, 0.1, 1.0), MotionKind::Locomotion);
-        // Too short a trip.
-        assert_eq!(classify(&line[..15], 0.1, 1.0), MotionKind::InPlace);
+        // Too short a trip: 0.4 body heights.
+        assert_eq!(classify(&line[..9], 0.1, 1.0), MotionKind::InPlace);
+        // Half a body height (a walk cycle's) is enough.
+        assert_eq!(classify(&line[..25], 0.1, 1.0), MotionKind::Locomotion);
         // Too slow: 0.1 body heights per second.
         assert_eq!(classify(&line, 0.5, 1.0), MotionKind::InPlace);
         // Out and back: long path, no net displacement.

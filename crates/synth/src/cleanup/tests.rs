@@ -568,3 +568,19 @@ fn a_locomotion_expansion_turns_round_and_keeps_its_pace() {
     let (_, free) = clean(&CleanupConfig { turn_back: false, ..CleanupConfig::default() });
     assert!(free.root_drift_after.unwrap() > 2.5);
 }
+
+/// A walk cycle of under 2 s that walks straight on (formats/walk-cycle.bvh is 1.75 s) covers
+/// less than a body height: it is still locomotion, and the same poses without the travel, or
+/// travelling slower than a slow walk, stay in place.
+#[test]
+fn a_short_straight_walk_is_locomotion() {
+    let demo = Setup::demo();
+    let frames: Vec<usize> = (0..(1.75 * demo.motion.fps()).round() as usize).collect();
+    let short = Setup::new(demo.motion.select_frames(&frames));
+    let walk = Setup::new(walking(&short, 0.45));
+    let travel = walk.stats.travel;
+    assert!(travel.net_speed * 1.75 < 1.0, "net {} body heights", travel.net_speed * 1.75);
+    assert_eq!(walk.stats.kind, MotionKind::Locomotion);
+    assert_eq!(short.stats.kind, MotionKind::InPlace);
+    assert_eq!(Setup::new(walking(&short, 0.15)).stats.kind, MotionKind::InPlace);
+}
