@@ -700,37 +700,40 @@ fn nearest_speed_plan(
     best
 }
 
-/// The plan of one loop or one cut for `motion` at `target` frames, chosen for speed, unless
-/// `tried` (the plan already tried) is it: for an expansion the loop chain
+/// The plans of one loop or one cut for `motion` at `target` frames, chosen for speed, but
+/// for one that `tried` (the plan already tried) is: for an expansion the loop chain
 /// ([`plan::loop_chain`]: where every loop of the planner lies in calm, or lively, material,
-/// the chain's one long loop can take in both), for a summary two excerpts
+/// the chain's one long loop can take in both) and the phrase repeats
+/// ([`plan::phrase_repeats`]: every part of the clip played alike), for a summary two excerpts
 /// ([`plan::two_excerpts`]: the summary planner's speed balance cannot keep half of a short
 /// clip's one burst). Their blends over a costlier seam take more motion out than the plans'
 /// estimate counts, so they are measured as more candidates, not ranked by that estimate.
-fn one_seam_plan(
+fn one_seam_plans(
     motion: &Motion,
     body: &BodyFrame,
     target: usize,
     tried: Option<&plan::Plan>,
-) -> Option<(plan::Plan, [&'static str; 2])> {
+) -> Vec<(plan::Plan, [&'static str; 2])> {
     let input = PlanInput::bare(motion, body);
     let config = PlanConfig::default();
     let frames = motion.num_frames();
-    let (made, names) = match target.cmp(&frames) {
-        std::cmp::Ordering::Greater => {
-            (plan::loop_chain(&input, target, &config), speed_check::CHAIN_NAMES)
-        }
+    let made = match target.cmp(&frames) {
+        std::cmp::Ordering::Greater => vec![
+            (plan::loop_chain(&input, target, &config), speed_check::CHAIN_NAMES),
+            (plan::phrase_repeats(&input, target, &config), speed_check::PHRASE_NAMES),
+        ],
         std::cmp::Ordering::Less => {
-            (plan::two_excerpts(&input, target, &config), speed_check::EXCERPT_NAMES)
+            vec![(plan::two_excerpts(&input, target, &config), speed_check::EXCERPT_NAMES)]
         }
-        std::cmp::Ordering::Equal => return None,
+        std::cmp::Ordering::Equal => return Vec::new(),
     };
     let times = |p: &plan::Plan| p.time_map().times().to_vec();
-    made.ok()
-        .filter(|plan| {
+    made.into_iter()
+        .filter_map(|(plan, names)| plan.ok().map(|plan| (plan, names)))
+        .filter(|(plan, _)| {
             plan.time_map().len() == target && tried.is_none_or(|t| times(t) != times(plan))
         })
-        .map(|plan| (plan, names))
+        .collect()
 }
 
 /// Source times (frames of `motion`) of [`balanced_plan`], for [`patch::PatchInit::Planned`];
@@ -867,10 +870,10 @@ fn speed_checked(
                     let (internal, target) = (post.internal, post.internal_target);
                     let nearest =
                         nearest_speed_plan(internal, body, target, balanced.as_ref().map(|p| &p.0));
-                    let other = one_seam_plan(internal, body, target, nearest.as_ref());
+                    let others = one_seam_plans(internal, body, target, nearest.as_ref());
                     let names = [speed_check::PLAN_NAME, speed_check::RENDERED_PLAN_NAME];
                     let plans = nearest.map(|p| (p, names)).into_iter();
-                    for (plan, [polished_name, rendered_name]) in plans.chain(other) {
+                    for (plan, [polished_name, rendered_name]) in plans.chain(others) {
                         let polished = polished(post.features, &plan)?;
                         let (motion, contacts) = rendered_plan(internal, post.features, &plan)?;
                         let rendered = Synthesized::of_plan(motion, contacts, &plan, None);

@@ -10,8 +10,9 @@
 //! source's speed whose largest step is no larger and whose root stays in the source's range
 //! (not in GenMM). A summary tries alpha 1, the other initialization, 1 s chunks and a
 //! speed-balanced plan without synthesis (polished in feature space, and rendered in pose
-//! space); an expansion only the chunks, the plan and the loop chain (the clip with one long
-//! loop, chosen for speed), which play every part of the clip, or nearly.
+//! space); an expansion only the chunks, the plan, the loop chain (the clip with one long
+//! loop, chosen for speed) and the phrase repeats (every 1-3 s phrase of the clip replayed in
+//! a row, as often as the others), which play every part of the clip, or nearly.
 //!
 //! *Measured here* (`mosum eval`, joint speed over the source's, 0.5x, first candidate ->
 //! alpha 1): cmu_martial_04 1.11 -> 0.99, pirouette 1.09 -> 0.95, formats/A_test 1.24 -> 0.90,
@@ -20,7 +21,9 @@
 //! plan: dancing41-1 0.93 -> 1.01, Jackson 0.91 -> 0.95; from 1 s chunks: Boxing_Toes 0.86 ->
 //! 0.92. The plan itself: test_mocapbank 1.24 -> 0.92 (every synthesis keeps both of its
 //! bursts); by the check's own measure, seconds 15-27 of ballet 1.13 -> 0.96 and the first 12 s
-//! of cmu/01_03 1.15 -> 0.97 (rendered in pose space; polished, 0.88).
+//! of cmu/01_03 1.15 -> 0.97 (rendered in pose space; polished, 0.88). Phrase repeats, at 2x
+//! (best candidate without -> with them): the first 5 s of cmu_05_20_daz 0.81 -> 1.02,
+//! seconds 0-8 of test_mocapbank 0.85 -> 1.00, seconds 22-32 of A_test 0.94 -> 1.01.
 
 use serde::Serialize;
 
@@ -120,6 +123,14 @@ pub(crate) const RENDERED_PLAN_NAME: &str = "a speed-balanced plan, rendered in 
 pub(crate) const CHAIN_NAMES: [&str; 2] = [
     "the clip with one long loop, polished at its seams",
     "the clip with one long loop, rendered in pose space",
+];
+
+/// The report's names of the clip's phrases each repeated in a row
+/// ([`crate::plan::phrase_repeats`]: every part of the clip played about equally often),
+/// polished and rendered as the plan is, also tried for expansions.
+pub(crate) const PHRASE_NAMES: [&str; 2] = [
+    "every phrase of the clip repeated, polished at its seams",
+    "every phrase of the clip repeated, rendered in pose space",
 ];
 
 /// The report's names of two excerpts of the clip joined by one cut

@@ -155,7 +155,8 @@ fn an_expansion_that_plays_too_slowly_is_checked_too() {
     let motion = sub_clip(&path, 600..usize::MAX);
     let check = checked_patch(&motion, 2.0);
     // Expansions try only the alternatives that play every part of the clip.
-    let plays_all = |name: &str| ["chunks", "plan", "loop"].iter().any(|w| name.contains(w));
+    let plays_all =
+        |name: &str| ["chunks", "plan", "loop", "phrase"].iter().any(|w| name.contains(w));
     assert!(check.candidates[1..].iter().all(|c| plays_all(&c.name)), "{check:?}");
     let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
     assert!(first.speed_ratio < 0.9 && check.chosen > 0, "{check:?}");

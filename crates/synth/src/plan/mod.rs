@@ -23,6 +23,7 @@ mod config;
 pub mod cost;
 mod excerpts;
 mod expand;
+mod phrases;
 pub mod segments;
 mod slack;
 mod summarize;
@@ -472,6 +473,21 @@ pub fn loop_chain(
     }
     let protection = Protection::new(context.num_frames, &[], &[], &[])?;
     let route = chain::chain(&context, target_frames, config.weights.excursion)?;
+    finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
+}
+
+/// An expansion of `input` (nothing protected) to `target_frames` that plays every phrase of
+/// the clip (1-3 s) the same whole number of times or once more, each phrase's replays in a
+/// row (see the `phrases` module); for the patch speed check, where every loop of the plan lies
+/// in calm material or lively material and the result plays slower or faster than the clip.
+pub fn phrase_repeats(
+    input: &PlanInput<'_>,
+    target_frames: usize,
+    config: &PlanConfig,
+) -> Result<Plan, PlanError> {
+    let context = checked_context(input, target_frames, config)?;
+    let protection = Protection::new(context.num_frames, &[], &[], &[])?;
+    let route = phrases::phrases(&context, target_frames, config.weights.excursion)?;
     finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
 }
 

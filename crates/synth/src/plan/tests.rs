@@ -697,3 +697,38 @@ fn two_excerpts_keep_a_short_clips_one_burst_in_proportion() {
     }
     assert!(two_excerpts(&input, 600, &config).is_err());
 }
+
+/// Phrase repeats play every frame of the clip the whole number of times the target holds it,
+/// or once more, each phrase (1-3 s) in a row, at the clip's speed and exact length; on the
+/// still-half clip too, whose free loops in the still half a plan by cut cost would take.
+#[test]
+fn phrase_repeats_play_every_frame_alike_at_the_clips_speed() {
+    let f = fixture();
+    let frames: Vec<usize> = (0..600).map(|i| if i < 300 { 0 } else { i }).collect();
+    let still_half = f.motion.select_frames(&frames);
+    let config = PlanConfig::default();
+    for (motion, name) in [(&f.motion, "demo"), (&still_half, "still half")] {
+        let n = motion.num_frames();
+        let input = PlanInput::bare(motion, &f.body);
+        let (min_len, max_len) = (motion.fps().round() as usize, (3.0 * motion.fps()) as usize);
+        for (target, shown_range) in [(2 * n, 2..=2), (5 * n / 2, 2..=3), (3 * n / 2, 1..=2)] {
+            let p = phrase_repeats(&input, target, &config).unwrap();
+            assert_eq!(p.kind, PlanKind::Expansion);
+            assert_eq!(p.time_map().len(), target, "{name} {target}");
+            assert!((p.played_speed - 1.0).abs() < 0.05, "{name} {target}: {}", p.played_speed);
+            let shown = times_shown(&p, n);
+            let off = shown.iter().filter(|&&c| !shown_range.contains(&c)).count();
+            assert!(off <= n / 50, "{name} {target}: {off} frames shown off {shown_range:?}");
+            // The replays of a phrase follow each other: every jump back lands on the start
+            // of the piece it follows, and no phrase is longer than 3 s.
+            for w in p.pieces.windows(2) {
+                if w[1].source.start < w[0].source.end {
+                    assert_eq!(w[1].source.start, w[0].source.start, "{name} {target}");
+                    let len = w[0].source.len();
+                    assert!(len <= max_len + 1 && len + 2 >= min_len, "{name}: {len}");
+                }
+            }
+        }
+        assert!(phrase_repeats(&input, n, &config).is_err());
+    }
+}
