@@ -259,3 +259,31 @@ fn a_short_clips_summary_keeps_its_one_burst_in_proportion() {
     assert!((chosen.speed_ratio - 1.0).abs() <= 0.1, "{chosen:?}");
     assert!(chosen.jump_ratio <= 1.0, "{chosen:?}");
 }
+
+/// The first 5 s of the martial arts clip: its unique segments and distinctive windows leave
+/// only calm loops, and the 2x expansion played at 0.59 of its speed (measured here); with its
+/// common phrases replayed in a row it plays at the source's speed, every distinctive window
+/// still whole.
+#[test]
+fn a_content_expansion_whose_loops_are_calm_replays_its_common_phrases() {
+    let test = "a_content_expansion_whose_loops_are_calm_replays_its_common_phrases";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
+    let motion = sub_clip(&path, 0..600);
+    let internal = resample_to_frame_time(&motion, 1.0 / SYNTHESIS_FPS).unwrap();
+    let windows: Vec<(usize, usize)> =
+        distinctive_windows(&internal, &DistinctiveConfig::default())
+            .unwrap()
+            .iter()
+            .map(|w| (w.start_frame, w.end_frame))
+            .collect();
+    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.motion.num_frames(), 1200);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    assert!(content.relaxed.iter().any(|r| r.contains("phrases replayed")), "{content:?}");
+    let speed = speed_at_synthesis_rate(&result.motion) / speed_at_synthesis_rate(&motion);
+    assert!((speed - 1.0).abs() < 0.1, "speed {speed}");
+    let whole = whole_windows(content.plan.time_map().times(), &windows);
+    assert!(whole as f64 >= 0.95 * windows.len() as f64, "{whole} of {}", windows.len());
+}

@@ -652,6 +652,49 @@ pub(crate) fn retime_content(
             ));
         }
     }
+    // An expansion whose every loop lies in calm (or lively) common material still plays
+    // slower (or faster) than the source: its common phrases replayed in a row, each alike,
+    // with the protected ones played once (see `plan::phrase_repeats`). *Measured here*, 2x:
+    // see the README's *Speed of content fits*.
+    if config.speed_goal > 0.0
+        && target > frames
+        && (plan.played_speed - 1.0).abs() > config.speed_goal
+    {
+        let before = plan.played_speed;
+        let whole = windows_played_whole(&plan, &windows, frames);
+        for ranges in [protected.clone(), protect::windows_only(&windows, frames)] {
+            let tried = match plan::phrase_repeats(
+                &PlanInput { protected: &ranges, ..input },
+                target,
+                &config.plan,
+            ) {
+                Ok(tried) => tried,
+                Err(plan::PlanError::Infeasible { .. } | plan::PlanError::TooShort { .. }) => {
+                    continue;
+                }
+                Err(error) => return Err(error.into()),
+            };
+            let nearer =
+                (tried.played_speed - 1.0).abs() + SPEED_STEP < (plan.played_speed - 1.0).abs();
+            if nearer
+                && tried.time_map().len() == target
+                && windows_played_whole(&tried, &windows, frames) >= whole
+            {
+                plan = tried;
+                protected = ranges;
+                if (plan.played_speed - 1.0).abs() <= config.speed_goal {
+                    break;
+                }
+            }
+        }
+        if plan.played_speed != before {
+            failures.push(format!(
+                "common phrases replayed in a row for speed: played speed {:.2} instead of \
+                 {before:.2}",
+                plan.played_speed
+            ));
+        }
+    }
     let times = plan.time_map();
     if times.len() != target {
         return Err(RetimeError::Internal("the plan missed the target length"));

@@ -476,18 +476,27 @@ pub fn loop_chain(
     finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
 }
 
-/// An expansion of `input` (nothing protected) to `target_frames` that plays every phrase of
-/// the clip (1-3 s) the same whole number of times or once more, each phrase's replays in a
-/// row (see the `phrases` module); for the patch speed check, where every loop of the plan lies
-/// in calm material or lively material and the result plays slower or faster than the clip.
+/// An expansion of `input` to `target_frames` that plays every phrase of the clip (1-3 s)
+/// the same whole number of times or once more, each phrase's replays in a row (see the
+/// `phrases` module); a phrase with a protected or kept frame plays once, and `--drop` ranges
+/// are not supported (an error). For the patch speed check, and for content expansions whose
+/// loops all lie in calm material (or lively material): the result plays slower or faster
+/// than the clip.
 pub fn phrase_repeats(
     input: &PlanInput<'_>,
     target_frames: usize,
     config: &PlanConfig,
 ) -> Result<Plan, PlanError> {
     let context = checked_context(input, target_frames, config)?;
-    let protection = Protection::new(context.num_frames, &[], &[], &[])?;
-    let route = phrases::phrases(&context, target_frames, config.weights.excursion)?;
+    if !input.drop.is_empty() {
+        return Err(PlanError::Infeasible {
+            target: target_frames,
+            reason: "phrase repeats do not drop ranges".into(),
+        });
+    }
+    let protection = Protection::new(context.num_frames, input.protected, input.keep, &[])?;
+    let mask = protection.protected_mask();
+    let route = phrases::phrases(&context, target_frames, config.weights.excursion, &mask)?;
     finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
 }
 

@@ -42,11 +42,13 @@ const MAX_BINS: usize = 256;
 const MAX_CELLS: usize = 1 << 24;
 
 /// The route of about `target` frames (`target > context.num_frames`), or an error for a clip
-/// too short to repeat or a target the phrases cannot reach.
+/// too short to repeat or a target the phrases cannot reach. A phrase with a frame of
+/// `protected` (shape (num_frames,)) plays once; the others fill the rest of the target.
 pub(super) fn phrases(
     context: &Context,
     target: usize,
     excursion: f64,
+    protected: &[bool],
 ) -> Result<Route, PlanError> {
     let s = context.num_frames;
     if target <= s {
@@ -66,35 +68,63 @@ pub(super) fn phrases(
     )
     .max(f64::from(context.costs.threshold()).max(1e-12));
     let seam = |p: usize, q: usize| jump(p, q) / scale + excursion * context.excursion(p, q, p..q);
-    // best[q]: the least summed seam cost of phrases covering 0..q, with the phrase start.
-    let mut best: Vec<Option<(f64, usize)>> = vec![None; s + 1];
-    best[0] = Some((0.0, 0));
-    for q in min_len..=s {
-        best[q] = lengths(q)
-            .filter_map(|p| best[p].map(|(c, _)| (c + seam(p, q), p)))
-            .min_by(|x, y| x.0.total_cmp(&y.0));
+    // The phrases of a..b: best[q - a], the least summed seam cost of phrases covering a..q,
+    // with the last phrase's start; a run shorter than two phrases but longer than the
+    // longest is one phrase.
+    let split = |a: usize, b: usize| -> Vec<(usize, usize)> {
+        let mut best: Vec<Option<(f64, usize)>> = vec![None; b - a + 1];
+        best[0] = Some((0.0, a));
+        for q in a + min_len..=b {
+            // The shortest phrase of equal cost: finer pieces for the knapsack.
+            best[q - a] = (q.saturating_sub(max_len).max(a)..=q - min_len)
+                .rev()
+                .filter_map(|p| best[p - a].map(|(c, _)| (c + seam(p, q), p)))
+                .min_by(|x, y| x.0.total_cmp(&y.0));
+        }
+        let mut bounds = vec![b];
+        if best[b - a].is_none() {
+            bounds.push(a);
+        }
+        while let Some(&q) = bounds.last().filter(|&&q| q > a) {
+            let Some((_, p)) = best[q - a] else { break };
+            bounds.push(p);
+        }
+        bounds.reverse();
+        bounds.windows(2).map(|w| (w[0], w[1])).collect()
+    };
+    // The clip in runs of protected frames, each one phrase played once, and free runs split
+    // into phrases (one shorter than the shortest phrase plays once too).
+    let is_protected = |f: usize| protected.get(f).copied().unwrap_or(false);
+    let mut all: Vec<(usize, usize)> = Vec::new();
+    let mut start = 0;
+    while start < s {
+        let flag = is_protected(start);
+        let end = (start..s).find(|&f| is_protected(f) != flag).unwrap_or(s);
+        if flag {
+            all.push((start, end));
+        } else {
+            all.extend(split(start, end));
+        }
+        start = end;
     }
-    // A clip shorter than two phrases but longer than the longest is one phrase.
-    let mut bounds = vec![s];
-    if best[s].is_none() {
-        bounds.push(0);
-    }
-    while let Some(&q) = bounds.last().filter(|&&q| q > 0) {
-        let Some((_, p)) = best[q] else { break };
-        bounds.push(p);
-    }
-    bounds.reverse();
-    let phrases: Vec<(usize, usize)> = bounds.windows(2).map(|w| (w[0], w[1])).collect();
-    let counts = counts(context, &phrases, target, &seam)?;
+    let once = |&(p, q): &(usize, usize)| q - p < min_len || is_protected(p);
+    let free: Vec<(usize, usize)> = all.iter().filter(|p| !once(p)).copied().collect();
+    let fixed: usize = all.iter().filter(|p| once(p)).map(|(p, q)| q - p).sum();
+    let Some(rest) = target.checked_sub(fixed).filter(|_| !free.is_empty()) else {
+        return Err(PlanError::Infeasible { target, reason: "every phrase is protected".into() });
+    };
+    let counts = counts(context, &free, rest, target, &seam)?;
     let mut route: Route = Vec::new();
-    for (&(p, q), &count) in phrases.iter().zip(&counts) {
-        route.extend(std::iter::repeat_n(p..q, count));
+    let mut counts = counts.into_iter();
+    for phrase in &all {
+        let count = if once(phrase) { 1 } else { counts.next().unwrap_or(1) };
+        route.extend(std::iter::repeat_n(phrase.0..phrase.1, count));
     }
     Ok(route)
 }
 
-/// How often each of `phrases` plays: `k` or `k + 1` times, the route within [`LENGTH_SLACK`]
-/// of `target`. A knapsack over the extra length (0/1 per phrase) and the extra phrases' summed
+/// How often each of `phrases` plays: `k` or `k + 1` times, together `length` frames within
+/// [`LENGTH_SLACK`] of `target` (the whole route's length). A knapsack over the extra length (0/1 per phrase) and the extra phrases' summed
 /// speed excess (each phrase's mean joint speed over the clip's, minus 1, times its length;
 /// in bins of [`SPEED_BIN`] of the target, at most [`MAX_BINS`]), minimizing
 /// [`SPEED_WEIGHT`] times the route's speed off the clip's, plus each extra phrase's `seam`
@@ -103,12 +133,16 @@ pub(super) fn phrases(
 fn counts(
     context: &Context,
     phrases: &[(usize, usize)],
+    length: usize,
     target: usize,
     seam: &impl Fn(usize, usize) -> f64,
 ) -> Result<Vec<usize>, PlanError> {
-    let s = context.num_frames;
-    let k = target / s;
-    let extra = target - k * s;
+    let s: usize = phrases.iter().map(|(p, q)| q - p).sum();
+    let k = length / s.max(1);
+    if k == 0 {
+        return Err(PlanError::Infeasible { target, reason: "phrases only lengthen".into() });
+    }
+    let extra = length - k * s;
     let slack = (LENGTH_SLACK * target as f64).floor() as usize;
     let top = extra + slack;
     let speeds = SpeedSums::new(&context.energy);

@@ -732,3 +732,24 @@ fn phrase_repeats_play_every_frame_alike_at_the_clips_speed() {
         assert!(phrase_repeats(&input, n, &config).is_err());
     }
 }
+
+/// With protection, phrase repeats play every protected frame exactly once, as an exact time,
+/// and the common phrases fill the rest, each at least twice at 2.5x; exact length.
+#[test]
+fn phrase_repeats_play_protected_frames_once() {
+    let f = fixture();
+    let n = f.motion.num_frames();
+    let config = PlanConfig::default();
+    let input = input(f, &[], &[]);
+    for target in [5 * n / 2, 3 * n] {
+        let p = phrase_repeats(&input, target, &config).unwrap();
+        assert_eq!(p.time_map().len(), target);
+        assert_unique_frames_once(f, &p);
+        let shown = times_shown(&p, n);
+        let common = (0..n).filter(|&frame| !is_unique(f, frame));
+        let once = common.filter(|&frame| shown[frame] < 2).count();
+        assert!(once <= n / 50, "{target}: {once} common frames shown less than twice");
+    }
+    let drop = [0..30];
+    assert!(phrase_repeats(&super::tests::input(f, &[], &drop), 2 * n, &config).is_err());
+}
