@@ -31,19 +31,23 @@ fn whole_windows(times: &[f64], windows: &[(usize, usize)]) -> usize {
         .count()
 }
 
+/// The distinctive 1 s windows of `motion` resampled to the synthesis rate, (start, end) frames.
+fn windows_at_synthesis_rate(motion: &Motion) -> Vec<(usize, usize)> {
+    let internal = resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).unwrap();
+    distinctive_windows(&internal, &DistinctiveConfig::default())
+        .unwrap()
+        .iter()
+        .map(|w| (w.start_frame, w.end_frame))
+        .collect()
+}
+
 #[test]
 fn an_expansion_gives_up_protection_outside_the_distinctive_windows_for_speed() {
     let test = "an_expansion_gives_up_protection_outside_the_distinctive_windows_for_speed";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
     let motion = load(&path);
     assert!(motion.fps() > MAX_NATIVE_FPS, "the clip is resampled for synthesis");
-    let internal = resample_to_frame_time(&motion, 1.0 / SYNTHESIS_FPS).unwrap();
-    let windows: Vec<(usize, usize)> =
-        distinctive_windows(&internal, &DistinctiveConfig::default())
-            .unwrap()
-            .iter()
-            .map(|w| (w.start_frame, w.end_frame))
-            .collect();
+    let windows = windows_at_synthesis_rate(&motion);
     assert!(!windows.is_empty());
     let run = |speed_goal: f64| {
         let content = ContentConfig { speed_goal, ..ContentConfig::default() };
@@ -269,13 +273,7 @@ fn a_content_expansion_whose_loops_are_calm_replays_its_common_phrases() {
     let test = "a_content_expansion_whose_loops_are_calm_replays_its_common_phrases";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
     let motion = sub_clip(&path, 0..600);
-    let internal = resample_to_frame_time(&motion, 1.0 / SYNTHESIS_FPS).unwrap();
-    let windows: Vec<(usize, usize)> =
-        distinctive_windows(&internal, &DistinctiveConfig::default())
-            .unwrap()
-            .iter()
-            .map(|w| (w.start_frame, w.end_frame))
-            .collect();
+    let windows = windows_at_synthesis_rate(&motion);
     let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
     let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
     assert_eq!(result.motion.num_frames(), 1200);
