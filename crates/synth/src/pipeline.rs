@@ -397,15 +397,22 @@ fn synthesize(
                 codebook,
                 progress,
             ) {
-                Ok(result) => Synthesized {
-                    motion: result.motion,
-                    contacts: result.contacts,
-                    times: result.time_map,
-                    patch_stats: None,
-                    content: Some(result.report),
-                    fallback: None,
-                    speed_check: None,
-                },
+                Ok(result) => {
+                    let first = Synthesized {
+                        motion: result.motion,
+                        contacts: result.contacts,
+                        times: result.time_map,
+                        patch_stats: None,
+                        content: Some(result.report),
+                        fallback: None,
+                        speed_check: None,
+                    };
+                    watch.lap("synthesize");
+                    let (kept, finished) =
+                        content_checked(first, &post, content_config, &mut watch)?;
+                    checked = Some(finished);
+                    kept
+                }
                 // A clip without usable cut points (too short, or one long gesture), or too long
                 // for the planner's table, is retimed by patch synthesis instead (summaries from
                 // the order-keeping resample, expansions from a plan or a loop chain at speed
@@ -795,6 +802,45 @@ fn polished(features: &FeatureMatrix, plan: &plan::Plan) -> Result<Synthesized, 
     let (matrix, stats) = polished_plan(features, plan, &[], &PolishConfig::default())?;
     let (motion, contacts) = (decode(&matrix)?, decode_contacts(&matrix));
     Ok(Synthesized::of_plan(motion, contacts, plan, Some(stats)))
+}
+
+/// The content method's check of the finished result's speed: the plan's estimate counts
+/// the source frames it plays, not what the seam polish and the clean-up take out (seconds
+/// 11-22 of formats/A_test at 2x: planned 1.02, polished and cleaned up 0.83). When `first`
+/// plays more than [`ContentConfig::speed_goal`] off the input's speed, its plan rendered in
+/// pose space instead of polished (the same source frames, every distinctive window as
+/// whole) is finished too, and the nearer candidate kept as the patch check keeps one.
+fn content_checked(
+    first: Synthesized,
+    post: &Post<'_>,
+    content_config: &ContentConfig,
+    watch: &mut Stopwatch,
+) -> Result<(Synthesized, Finished), RetimeError> {
+    let finished = post.finish(&first, Some(&mut *watch))?;
+    let tolerance = content_config.speed_goal;
+    let body = &post.features.meta().body;
+    let meter = SpeedMeter::new(post.motion, body, post.stats)
+        .filter(|_| tolerance > 0.0 && content_config.polish.enabled);
+    let (Some(meter), Some(report)) = (meter, first.content.clone()) else {
+        return Ok((first, finished));
+    };
+    let mut candidates =
+        vec![meter.measure("as configured", &finished.output, finished.cleanup.root_drift_after)];
+    let mut results = vec![(first, finished)];
+    if !speed_check::within(&candidates[0], tolerance) {
+        let (motion, contacts) = rendered_plan(post.internal, post.features, &report.plan)?;
+        let mut rendered = Synthesized::of_plan(motion, contacts, &report.plan, None);
+        rendered.content = Some(ContentReport { polish: None, ..report });
+        let finished = post.finish(&rendered, None)?;
+        let drift = finished.cleanup.root_drift_after;
+        candidates.push(meter.measure(speed_check::CONTENT_RENDERED_NAME, &finished.output, drift));
+        results.push((rendered, finished));
+        watch.lap("speed check");
+    }
+    let chosen = speed_check::choose(&candidates);
+    let (mut kept, finished) = results.swap_remove(chosen);
+    kept.speed_check = Some(SpeedCheck { candidates, chosen });
+    Ok((kept, finished))
 }
 
 /// The patch method's speed check (see [`speed_check`]): `first` (synthesized with

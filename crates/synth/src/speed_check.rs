@@ -133,6 +133,10 @@ pub(crate) const PHRASE_NAMES: [&str; 2] = [
     "every phrase of the clip repeated, rendered in pose space",
 ];
 
+/// The report's name of a content plan rendered in pose space instead of polished, the
+/// content method's one alternative.
+pub(crate) const CONTENT_RENDERED_NAME: &str = "the plan rendered in pose space, not polished";
+
 /// The report's names of two excerpts of the clip joined by one cut
 /// ([`crate::plan::two_excerpts`], chosen for speed), also tried for summaries.
 pub(crate) const EXCERPT_NAMES: [&str; 2] = [

@@ -285,3 +285,29 @@ fn a_content_expansion_whose_loops_are_calm_replays_its_common_phrases() {
     let whole = whole_windows(content.plan.time_map().times(), &windows);
     assert!(whole as f64 >= 0.95 * windows.len() as f64, "{whole} of {}", windows.len());
 }
+
+/// Seconds 5-10 of the salsa clip (120 fps) at 2x: measured here, its content plan plays at
+/// 1.01 of the source's speed by the plan's estimate, but the seam polish and the clean-up
+/// bring the finished result to 0.88; the same plan rendered in pose space plays at 1.02 and
+/// is kept, with every distinctive window still whole.
+#[test]
+fn a_content_result_is_checked_for_speed_after_its_polish() {
+    let test = "a_content_result_is_checked_for_speed_after_its_polish";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_salsa_10.bvh") else { return };
+    let motion = sub_clip(&path, 600..1200);
+    let windows = windows_at_synthesis_rate(&motion);
+    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.motion.num_frames(), 2 * motion.num_frames());
+    let check = result.speed_check.expect("the content result's speed was measured");
+    eprintln!("{}", serde_json::to_string(&check).unwrap());
+    let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
+    assert!(chosen.name.contains("rendered in pose space"), "{check:?}");
+    assert!(first.speed_ratio_resampled.is_some_and(|s| s < 0.9), "{first:?}");
+    let speed = speed_at_synthesis_rate(&result.motion) / speed_at_synthesis_rate(&motion);
+    assert!((speed - 1.0).abs() < 0.05, "speed {speed}");
+    let content = result.content.expect("a content-aware plan");
+    assert!(content.polish.is_none(), "the rendered plan is not polished");
+    let whole = whole_windows(content.plan.time_map().times(), &windows);
+    assert!(whole as f64 >= 0.95 * windows.len() as f64, "{whole} of {}", windows.len());
+}

@@ -76,7 +76,9 @@ pub struct ContentConfig {
     /// source's is planned again with less protection: the unique segments outside the
     /// distinctive windows, then the spans between windows, are given up while that brings the
     /// played speed nearer 1 and keeps every distinctive window whole (see [`retime_content`]);
-    /// 0 never gives protection up for speed.
+    /// and a finished result further off than this is also rendered from its plan in pose
+    /// space without the polish, the nearer kept (the report's `speed_check`). 0 never gives
+    /// protection up for speed and checks nothing.
     pub speed_goal: f64,
     /// User `--keep` ranges, in input frames or seconds: played, never cut.
     pub keep: Vec<UserRange>,
