@@ -824,16 +824,15 @@ fn content_checked(
     let (Some(meter), Some(report)) = (meter, first.content.clone()) else {
         return Ok((first, finished));
     };
-    let mut candidates =
-        vec![meter.measure("as configured", &finished.output, finished.cleanup.root_drift_after)];
+    let mut candidates = vec![meter.measure("as configured", &finished.output, &finished.cleanup)];
     let mut results = vec![(first, finished)];
     if !speed_check::within(&candidates[0], tolerance) {
         let (motion, contacts) = rendered_plan(post.internal, post.features, &report.plan)?;
         let mut rendered = Synthesized::of_plan(motion, contacts, &report.plan, None);
         rendered.content = Some(ContentReport { polish: None, ..report });
         let finished = post.finish(&rendered, None)?;
-        let drift = finished.cleanup.root_drift_after;
-        candidates.push(meter.measure(speed_check::CONTENT_RENDERED_NAME, &finished.output, drift));
+        let name = speed_check::CONTENT_RENDERED_NAME;
+        candidates.push(meter.measure(name, &finished.output, &finished.cleanup));
         results.push((rendered, finished));
         watch.lap("speed check");
     }
@@ -868,8 +867,7 @@ fn speed_checked(
         SpeedMeter::new(post.motion, body, post.stats).filter(|_| tolerance > 0.0 && !noisy);
     let Some(meter) = meter else { return Ok((first, finished)) };
     let name = if first_planned.is_some() { "as configured, from a plan" } else { "as configured" };
-    let mut candidates =
-        vec![meter.measure(name, &finished.output, finished.cleanup.root_drift_after)];
+    let mut candidates = vec![meter.measure(name, &finished.output, &finished.cleanup)];
     let mut results = vec![(first, finished)];
     if !speed_check::within(&candidates[0], tolerance) {
         let frames = post.internal.num_frames();
@@ -926,8 +924,11 @@ fn speed_checked(
                         for (name, result) in [(polished_name, polished), (rendered_name, rendered)]
                         {
                             let finished = post.finish(&result, None)?;
-                            let drift = finished.cleanup.root_drift_after;
-                            candidates.push(meter.measure(name, &finished.output, drift));
+                            candidates.push(meter.measure(
+                                name,
+                                &finished.output,
+                                &finished.cleanup,
+                            ));
                             results.push((result, finished));
                         }
                     }
@@ -946,11 +947,7 @@ fn speed_checked(
                 &mut report,
             )?;
             let finished = post.finish(&result, None)?;
-            candidates.push(meter.measure(
-                name,
-                &finished.output,
-                finished.cleanup.root_drift_after,
-            ));
+            candidates.push(meter.measure(name, &finished.output, &finished.cleanup));
             results.push((result, finished));
         }
         watch.lap("speed check");

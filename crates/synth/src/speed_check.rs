@@ -32,7 +32,7 @@ use mosum_motion::Motion;
 use mosum_motion::resample::resample_to_frame_time;
 
 use crate::cleanup::measure::{largest_jump, mean_joint_speed};
-use crate::cleanup::{JointPositions, SourceStats};
+use crate::cleanup::{CleanupReport, JointPositions, SourceStats};
 use crate::pipeline::{MAX_NATIVE_FPS, SYNTHESIS_FPS};
 
 /// Default share by which a result's mean joint speed may differ from its source's before the
@@ -41,6 +41,23 @@ pub const TOLERANCE: f64 = 0.05;
 
 /// Least gain (in `|ln(speed ratio)|`) for which an alternative replaces the first candidate.
 const MIN_GAIN: f64 = 0.02;
+
+/// An alternative whose feet slide more than this many times the source's (by the clean-up's
+/// measure), or than the first candidate's, is not taken. Issue 3's bound is 1.1x by a measure
+/// like `mosum eval`'s (at about 30 fps); the clean-up's, at the input's rate, reads higher on
+/// a 120 fps capture's jitter. *Measured here*, clean-up / eval: the first 11 s of
+/// formats/A_test at 2x, a content plan of phrase repeats rendered in pose space, 5.3 / 1.52
+/// (polished 0.84 / 0.58), not taken; seconds 12-24 of cmu/01_03 at 2x rendered, 1.16 / 0.58,
+/// taken.
+const SLIDING_LIMIT: f64 = 1.5;
+
+/// Share by which an alternative's largest step may exceed the source's (or the first
+/// candidate's): a step within it is the source's own largest step played again, moved by a
+/// hair where a rendered plan's root drift correction or turn touches it, not a pop. *Measured
+/// here*: the first 11 s of formats/A_test at 2x, a content plan rendered in pose space, 0.89
+/// of the source's speed against 0.60 polished, steps 1.0004x the source's largest (its
+/// capture glitch of 0.60 body heights in one frame).
+const JUMP_SLACK: f64 = 1e-3;
 
 /// Root drift (over the source's) that an alternative may reach when the first candidate's is
 /// smaller; above it, an alternative may drift [`DRIFT_SLACK`] times further than the first. *Measured here*: a plan of the middle of cmu_05_20_daz (4-9 s, a dancer who walks
@@ -72,6 +89,9 @@ pub struct Candidate {
     /// Its root's furthest planar distance from the source's mean root position over the
     /// source's (the clean-up's `root_drift_after`), when measured.
     pub drift_ratio: Option<f64>,
+    /// Its foot sliding over the source's (the clean-up's `foot_sliding_ratio_after`), when
+    /// measured.
+    pub sliding_ratio: Option<f64>,
 }
 
 impl Candidate {
@@ -197,7 +217,7 @@ impl<'a> SpeedMeter<'a> {
         &self,
         name: &str,
         motion: &Motion,
-        drift_ratio: Option<f64>,
+        cleanup: &CleanupReport,
     ) -> Candidate {
         let positions = JointPositions::compute(motion);
         let speed = mean_joint_speed(&positions, self.body, self.frame_time).unwrap_or(0.0);
@@ -210,7 +230,8 @@ impl<'a> SpeedMeter<'a> {
             speed_ratio: speed / self.speed,
             speed_ratio_resampled: resampled,
             jump_ratio: if self.jump > 0.0 { jump / self.jump } else { 1.0 },
-            drift_ratio,
+            drift_ratio: cleanup.root_drift_after,
+            sliding_ratio: cleanup.foot_sliding_ratio_after,
         }
     }
 }
@@ -224,13 +245,18 @@ pub(crate) fn within(first: &Candidate, tolerance: f64) -> bool {
 
 /// The index of the candidate to keep: the one of least speed error (the larger
 /// `|ln(speed ratio)|` of the two rates) among those whose largest step is no larger than the
-/// first's (or the source's, if larger) and whose root drifts no further than the first's (or
-/// [`DRIFT_LIMIT`], if further), when it gains at least [`MIN_GAIN`] over the first; else 0.
+/// first's (or the source's, if larger; within [`JUMP_SLACK`]), whose root drifts no further
+/// than the first's (or [`DRIFT_LIMIT`], if further) and whose feet slide no more than the
+/// first's (or [`SLIDING_LIMIT`]), when it gains at least [`MIN_GAIN`] over the first; else 0.
 pub(crate) fn choose(candidates: &[Candidate]) -> usize {
     let Some(first) = candidates.first() else { return 0 };
-    let jump_limit = first.jump_ratio.max(1.0);
+    let jump_limit = first.jump_ratio.max(1.0) + JUMP_SLACK;
     let drift_limit = (first.drift_ratio.unwrap_or(0.0) * DRIFT_SLACK).max(DRIFT_LIMIT);
-    let steady = |c: &Candidate| c.drift_ratio.is_none_or(|d| d <= drift_limit);
+    let sliding_limit = first.sliding_ratio.unwrap_or(0.0).max(SLIDING_LIMIT);
+    let steady = |c: &Candidate| {
+        c.drift_ratio.is_none_or(|d| d <= drift_limit)
+            && c.sliding_ratio.is_none_or(|s| s <= sliding_limit)
+    };
     let best = (1..candidates.len())
         .filter(|&i| candidates[i].jump_ratio <= jump_limit && steady(&candidates[i]))
         .min_by(|&a, &b| candidates[a].error().total_cmp(&candidates[b].error()));
@@ -251,6 +277,7 @@ mod tests {
             speed_ratio_resampled: None,
             jump_ratio,
             drift_ratio: None,
+            sliding_ratio: None,
         }
     }
 
@@ -260,6 +287,9 @@ mod tests {
         assert_eq!(choose(&[candidate(1.24, 0.9), candidate(0.90, 0.9), candidate(1.3, 0.9)]), 1);
         // The nearest one steps further than the source and the first: not taken.
         assert_eq!(choose(&[candidate(1.24, 0.9), candidate(1.0, 1.2), candidate(1.15, 1.0)]), 2);
+        // The source's largest step played again, moved by a hair, is no pop; 0.2% more is.
+        assert_eq!(choose(&[candidate(0.6, 1.0), candidate(0.89, 1.0004)]), 1);
+        assert_eq!(choose(&[candidate(0.6, 1.0), candidate(0.89, 1.002)]), 0);
         // A gain below MIN_GAIN keeps the first.
         assert_eq!(choose(&[candidate(1.10, 0.9), candidate(1.09, 0.9)]), 0);
         assert_eq!(choose(&[candidate(0.0, 0.9), candidate(0.5, 0.9)]), 1);
