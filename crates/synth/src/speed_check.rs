@@ -315,6 +315,19 @@ mod tests {
     }
 
     #[test]
+    fn an_alternative_whose_feet_slide_is_not_taken() {
+        let sliding = |speed: f64, sliding: f64| Candidate {
+            sliding_ratio: Some(sliding),
+            ..candidate(speed, 0.9)
+        };
+        assert_eq!(choose(&[sliding(0.6, 0.84), sliding(0.89, 5.3)]), 0);
+        assert_eq!(choose(&[sliding(0.88, 0.36), sliding(1.03, 1.16)]), 1);
+        // Up to the first's own sliding.
+        assert_eq!(choose(&[sliding(0.6, 2.0), sliding(0.95, 1.9)]), 1);
+        assert_eq!(choose(&[sliding(0.6, 2.0), sliding(0.95, 2.1)]), 0);
+    }
+
+    #[test]
     fn both_rates_count() {
         let at = |native: f64, resampled: f64| Candidate {
             speed_ratio_resampled: Some(resampled),
