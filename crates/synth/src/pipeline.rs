@@ -819,7 +819,7 @@ fn content_checked(
     let finished = post.finish(&first, Some(&mut *watch))?;
     let tolerance = content_config.speed_goal;
     let body = &post.features.meta().body;
-    let meter = SpeedMeter::new(post.motion, body, post.stats)
+    let meter = SpeedMeter::new(post.motion, body, &post.features.meta().feet, post.stats)
         .filter(|_| tolerance > 0.0 && content_config.polish.enabled);
     let (Some(meter), Some(report)) = (meter, first.content.clone()) else {
         return Ok((first, finished));
@@ -863,8 +863,8 @@ fn speed_checked(
     // share of the clip shown (0.96 -> 0.46) for speed (0.56 -> 0.67), and a plan of an
     // expansion plays every source frame.
     let summary = post.internal_target < post.internal.num_frames();
-    let meter =
-        SpeedMeter::new(post.motion, body, post.stats).filter(|_| tolerance > 0.0 && !noisy);
+    let meter = SpeedMeter::new(post.motion, body, &post.features.meta().feet, post.stats)
+        .filter(|_| tolerance > 0.0 && !noisy);
     let Some(meter) = meter else { return Ok((first, finished)) };
     let name = if first_planned.is_some() { "as configured, from a plan" } else { "as configured" };
     let mut candidates = vec![meter.measure(name, &finished.output, &finished.cleanup)];

@@ -27,11 +27,11 @@
 
 use serde::Serialize;
 
-use mosum_features::BodyFrame;
+use mosum_features::{BodyFrame, ContactConfig, Contacts, FootJoints};
 use mosum_motion::Motion;
 use mosum_motion::resample::resample_to_frame_time;
 
-use crate::cleanup::measure::{largest_jump, mean_joint_speed};
+use crate::cleanup::measure::{foot_sliding, largest_jump, mean_joint_speed};
 use crate::cleanup::{CleanupReport, JointPositions, SourceStats};
 use crate::pipeline::{MAX_NATIVE_FPS, SYNTHESIS_FPS};
 
@@ -42,14 +42,13 @@ pub const TOLERANCE: f64 = 0.05;
 /// Least gain (in `|ln(speed ratio)|`) for which an alternative replaces the first candidate.
 const MIN_GAIN: f64 = 0.02;
 
-/// An alternative whose feet slide more than this many times the source's (by the clean-up's
-/// measure), or than the first candidate's, is not taken. Issue 3's bound is 1.1x by a measure
-/// like `mosum eval`'s (at about 30 fps); the clean-up's, at the input's rate, reads higher on
-/// a 120 fps capture's jitter. *Measured here*, clean-up / eval: the first 11 s of
-/// formats/A_test at 2x, a content plan of phrase repeats rendered in pose space, 5.3 / 1.52
-/// (polished 0.84 / 0.58), not taken; seconds 12-24 of cmu/01_03 at 2x rendered, 1.16 / 0.58,
-/// taken.
-const SLIDING_LIMIT: f64 = 1.5;
+/// An alternative whose feet slide more than this many times the source's (as `mosum eval`
+/// measures it), or than the first candidate's, is not taken: issue 3's bound. The clean-up's
+/// own measure (the carried contacts, at the input's rate) does not rank results alike:
+/// *measured here*, clean-up / eval, cmu_05_20_daz at 2x rendered from its content plan,
+/// 0.72 / 1.19; seconds 12-24 of cmu/01_03, 1.16 / 0.58; the first 11 s of formats/A_test,
+/// 5.3 / 1.52.
+const SLIDING_LIMIT: f64 = 1.1;
 
 /// Share by which an alternative's largest step may exceed the source's (or the first
 /// candidate's): a step within it is the source's own largest step played again, moved by a
@@ -89,8 +88,8 @@ pub struct Candidate {
     /// Its root's furthest planar distance from the source's mean root position over the
     /// source's (the clean-up's `root_drift_after`), when measured.
     pub drift_ratio: Option<f64>,
-    /// Its foot sliding over the source's (the clean-up's `foot_sliding_ratio_after`), when
-    /// measured.
+    /// Its foot sliding over the source's, as `mosum eval` measures it (at the synthesis rate,
+    /// contacts detected on each motion), when both have contacts.
     pub sliding_ratio: Option<f64>,
 }
 
@@ -175,10 +174,30 @@ pub(crate) const CHUNK_FRAMES: usize = 30;
 /// [`MAX_NATIVE_FPS`], at [`SYNTHESIS_FPS`] too) and largest joint step.
 pub(crate) struct SpeedMeter<'a> {
     body: &'a BodyFrame,
+    feet: &'a FootJoints,
     frame_time: f64,
     speed: f64,
     resampled_speed: Option<f64>,
     jump: f64,
+    /// The source's foot sliding as [`sliding_of`] measures it.
+    sliding: Option<f64>,
+}
+
+/// Foot sliding (body heights per second, [`foot_sliding`]) of `motion` as `mosum eval`
+/// measures it: at the synthesis rate when above [`MAX_NATIVE_FPS`], with contacts detected
+/// on the motion itself (the clean-up's own measure uses the contacts carried through
+/// synthesis, at the input's rate, and reads differently: see [`SLIDING_LIMIT`]).
+fn sliding_of(motion: &Motion, body: &BodyFrame, feet: &FootJoints) -> Option<f64> {
+    let resampled;
+    let motion = if motion.fps() > MAX_NATIVE_FPS {
+        resampled = resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).ok()?;
+        &resampled
+    } else {
+        motion
+    };
+    let contacts = Contacts::compute(motion, body, feet, &ContactConfig::default()).ok()?;
+    let positions = JointPositions::compute(motion);
+    foot_sliding(&positions, body, feet, &contacts, motion.frame_time_secs())
 }
 
 /// Mean joint speed (body heights per second) of `motion` at its own rate.
@@ -203,12 +222,15 @@ impl<'a> SpeedMeter<'a> {
     pub(crate) fn new(
         source: &Motion,
         body: &'a BodyFrame,
+        feet: &'a FootJoints,
         stats: &SourceStats,
     ) -> Option<SpeedMeter<'a>> {
         let speed = stats.mean_joint_speed.filter(|s| *s > 0.0)?;
         let resampled_speed = resampled_speed_of(source, body).filter(|s| *s > 0.0);
         let frame_time = source.frame_time_secs();
-        Some(SpeedMeter { body, frame_time, speed, resampled_speed, jump: stats.largest_jump })
+        let sliding = sliding_of(source, body, feet).filter(|s| *s > 0.0);
+        let jump = stats.largest_jump;
+        Some(SpeedMeter { body, feet, frame_time, speed, resampled_speed, jump, sliding })
     }
 
     /// `motion`'s (at the source's frame rate) speeds and largest step over the source's,
@@ -231,7 +253,9 @@ impl<'a> SpeedMeter<'a> {
             speed_ratio_resampled: resampled,
             jump_ratio: if self.jump > 0.0 { jump / self.jump } else { 1.0 },
             drift_ratio: cleanup.root_drift_after,
-            sliding_ratio: cleanup.foot_sliding_ratio_after,
+            sliding_ratio: self
+                .sliding
+                .and_then(|source| Some(sliding_of(motion, self.body, self.feet)? / source)),
         }
     }
 }
@@ -320,8 +344,9 @@ mod tests {
             sliding_ratio: Some(sliding),
             ..candidate(speed, 0.9)
         };
-        assert_eq!(choose(&[sliding(0.6, 0.84), sliding(0.89, 5.3)]), 0);
-        assert_eq!(choose(&[sliding(0.88, 0.36), sliding(1.03, 1.16)]), 1);
+        assert_eq!(choose(&[sliding(0.6, 0.58), sliding(0.89, 1.52)]), 0);
+        assert_eq!(choose(&[sliding(0.62, 0.38), sliding(0.64, 1.19)]), 0);
+        assert_eq!(choose(&[sliding(0.88, 0.37), sliding(1.03, 0.58)]), 1);
         // Up to the first's own sliding.
         assert_eq!(choose(&[sliding(0.6, 2.0), sliding(0.95, 1.9)]), 1);
         assert_eq!(choose(&[sliding(0.6, 2.0), sliding(0.95, 2.1)]), 0);
