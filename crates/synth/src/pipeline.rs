@@ -809,7 +809,8 @@ fn polished(features: &FeatureMatrix, plan: &plan::Plan) -> Result<Synthesized, 
 /// 11-22 of formats/A_test at 2x: planned 1.02, polished and cleaned up 0.83). When `first`
 /// plays more than [`ContentConfig::speed_goal`] off the input's speed, its plan rendered in
 /// pose space instead of polished (the same source frames, every distinctive window as
-/// whole) is finished too, and the nearer candidate kept as the patch check keeps one.
+/// whole) is finished too, and the nearer candidate kept as the patch check keeps one; not
+/// for clips whose plan table exceeds [`SPEED_PLAN_MAX_CELLS`].
 fn content_checked(
     first: Synthesized,
     post: &Post<'_>,
@@ -819,8 +820,13 @@ fn content_checked(
     let finished = post.finish(&first, Some(&mut *watch))?;
     let tolerance = content_config.speed_goal;
     let body = &post.features.meta().body;
-    let meter = SpeedMeter::new(post.motion, body, &post.features.meta().feet, post.stats)
-        .filter(|_| tolerance > 0.0 && content_config.polish.enabled);
+    // Not for clips whose plan table exceeds SPEED_PLAN_MAX_CELLS: a second finished output
+    // of 50,000 frames took the 100,000-frame summary at 30 fps from 753 to 885 MiB.
+    let long =
+        post.internal.num_frames().saturating_mul(post.internal_target) > SPEED_PLAN_MAX_CELLS;
+    let meter = (tolerance > 0.0 && content_config.polish.enabled && !long)
+        .then(|| SpeedMeter::new(post.motion, body, &post.features.meta().feet, post.stats))
+        .flatten();
     let (Some(meter), Some(report)) = (meter, first.content.clone()) else {
         return Ok((first, finished));
     };
@@ -863,8 +869,9 @@ fn speed_checked(
     // share of the clip shown (0.96 -> 0.46) for speed (0.56 -> 0.67), and a plan of an
     // expansion plays every source frame.
     let summary = post.internal_target < post.internal.num_frames();
-    let meter = SpeedMeter::new(post.motion, body, &post.features.meta().feet, post.stats)
-        .filter(|_| tolerance > 0.0 && !noisy);
+    let meter = (tolerance > 0.0 && !noisy)
+        .then(|| SpeedMeter::new(post.motion, body, &post.features.meta().feet, post.stats))
+        .flatten();
     let Some(meter) = meter else { return Ok((first, finished)) };
     let name = if first_planned.is_some() { "as configured, from a plan" } else { "as configured" };
     let mut candidates = vec![meter.measure(name, &finished.output, &finished.cleanup)];

@@ -183,36 +183,37 @@ pub(crate) struct SpeedMeter<'a> {
     sliding: Option<f64>,
 }
 
-/// Foot sliding (body heights per second, [`foot_sliding`]) of `motion` as `mosum eval`
-/// measures it: at the synthesis rate when above [`MAX_NATIVE_FPS`], with contacts detected
-/// on the motion itself (the clean-up's own measure uses the contacts carried through
-/// synthesis, at the input's rate, and reads differently: see [`SLIDING_LIMIT`]).
-fn sliding_of(motion: &Motion, body: &BodyFrame, feet: &FootJoints) -> Option<f64> {
-    let resampled;
-    let motion = if motion.fps() > MAX_NATIVE_FPS {
-        resampled = resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).ok()?;
-        &resampled
-    } else {
-        motion
-    };
+/// `motion` resampled to the synthesis rate when it is above [`MAX_NATIVE_FPS`] (as `mosum
+/// eval` compares motions); `None` at or below it, or when resampling fails.
+fn at_synthesis_rate(motion: &Motion) -> Option<Motion> {
+    (motion.fps() > MAX_NATIVE_FPS)
+        .then(|| resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).ok())
+        .flatten()
+}
+
+/// Foot sliding (body heights per second, [`foot_sliding`]) of `motion` (at the rate `mosum
+/// eval` compares at, see [`at_synthesis_rate`]) with contacts detected on the motion itself:
+/// the clean-up's own measure uses the contacts carried through synthesis, at the input's
+/// rate, and reads differently (see [`SLIDING_LIMIT`]). `positions` are `motion`'s.
+fn sliding_of(
+    motion: &Motion,
+    positions: &JointPositions,
+    body: &BodyFrame,
+    feet: &FootJoints,
+) -> Option<f64> {
     let contacts = Contacts::compute(motion, body, feet, &ContactConfig::default()).ok()?;
-    let positions = JointPositions::compute(motion);
-    foot_sliding(&positions, body, feet, &contacts, motion.frame_time_secs())
+    foot_sliding(positions, body, feet, &contacts, motion.frame_time_secs())
 }
 
-/// Mean joint speed (body heights per second) of `motion` at its own rate.
-fn speed_of(motion: &Motion, body: &BodyFrame) -> Option<f64> {
-    mean_joint_speed(&JointPositions::compute(motion), body, motion.frame_time_secs())
-}
-
-/// Mean joint speed of `motion` resampled to the synthesis rate, when it is above
-/// [`MAX_NATIVE_FPS`].
-fn resampled_speed_of(motion: &Motion, body: &BodyFrame) -> Option<f64> {
-    if motion.fps() <= MAX_NATIVE_FPS {
-        return None;
-    }
-    let resampled = resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).ok()?;
-    speed_of(&resampled, body)
+/// The mean joint speed at the synthesis rate (when `motion` is above [`MAX_NATIVE_FPS`]) and
+/// the foot sliding of `motion`, resampled once for both.
+fn compared(motion: &Motion, body: &BodyFrame, feet: &FootJoints) -> (Option<f64>, Option<f64>) {
+    let resampled = at_synthesis_rate(motion);
+    let at = resampled.as_ref().unwrap_or(motion);
+    let positions = JointPositions::compute(at);
+    let speed =
+        resampled.as_ref().and_then(|m| mean_joint_speed(&positions, body, m.frame_time_secs()));
+    (speed, sliding_of(at, &positions, body, feet))
 }
 
 impl<'a> SpeedMeter<'a> {
@@ -226,9 +227,10 @@ impl<'a> SpeedMeter<'a> {
         stats: &SourceStats,
     ) -> Option<SpeedMeter<'a>> {
         let speed = stats.mean_joint_speed.filter(|s| *s > 0.0)?;
-        let resampled_speed = resampled_speed_of(source, body).filter(|s| *s > 0.0);
+        let (resampled_speed, sliding) = compared(source, body, feet);
+        let (resampled_speed, sliding) =
+            (resampled_speed.filter(|s| *s > 0.0), sliding.filter(|s| *s > 0.0));
         let frame_time = source.frame_time_secs();
-        let sliding = sliding_of(source, body, feet).filter(|s| *s > 0.0);
         let jump = stats.largest_jump;
         Some(SpeedMeter { body, feet, frame_time, speed, resampled_speed, jump, sliding })
     }
@@ -243,9 +245,8 @@ impl<'a> SpeedMeter<'a> {
     ) -> Candidate {
         let positions = JointPositions::compute(motion);
         let speed = mean_joint_speed(&positions, self.body, self.frame_time).unwrap_or(0.0);
-        let resampled = self
-            .resampled_speed
-            .map(|source| resampled_speed_of(motion, self.body).unwrap_or(0.0) / source);
+        let (resampled_speed, sliding) = compared(motion, self.body, self.feet);
+        let resampled = self.resampled_speed.map(|source| resampled_speed.unwrap_or(0.0) / source);
         let jump = largest_jump(&positions, self.body);
         Candidate {
             name: name.to_string(),
@@ -253,9 +254,7 @@ impl<'a> SpeedMeter<'a> {
             speed_ratio_resampled: resampled,
             jump_ratio: if self.jump > 0.0 { jump / self.jump } else { 1.0 },
             drift_ratio: cleanup.root_drift_after,
-            sliding_ratio: self
-                .sliding
-                .and_then(|source| Some(sliding_of(motion, self.body, self.feet)? / source)),
+            sliding_ratio: self.sliding.and_then(|source| Some(sliding? / source)),
         }
     }
 }
