@@ -804,6 +804,18 @@ fn polished(features: &FeatureMatrix, plan: &plan::Plan) -> Result<Synthesized, 
     Ok(Synthesized::of_plan(motion, contacts, plan, Some(stats)))
 }
 
+/// The result of a speed check's `candidates` (measures of `results`, in the same order) that
+/// [`speed_check::choose`] picks, with the check recorded on it.
+fn keep_chosen(
+    candidates: Vec<speed_check::Candidate>,
+    mut results: Vec<(Synthesized, Finished)>,
+) -> (Synthesized, Finished) {
+    let chosen = speed_check::choose(&candidates);
+    let (mut kept, finished) = results.swap_remove(chosen);
+    kept.speed_check = Some(SpeedCheck { candidates, chosen });
+    (kept, finished)
+}
+
 /// The content method's check of the finished result's speed: the plan's estimate counts
 /// the source frames it plays, not what the seam polish and the clean-up take out (seconds
 /// 11-22 of formats/A_test at 2x: planned 1.02, polished and cleaned up 0.83). When `first`
@@ -842,10 +854,7 @@ fn content_checked(
         results.push((rendered, finished));
         watch.lap("speed check");
     }
-    let chosen = speed_check::choose(&candidates);
-    let (mut kept, finished) = results.swap_remove(chosen);
-    kept.speed_check = Some(SpeedCheck { candidates, chosen });
-    Ok((kept, finished))
+    Ok(keep_chosen(candidates, results))
 }
 
 /// The patch method's speed check (see [`speed_check`]): `first` (synthesized with
@@ -959,8 +968,5 @@ fn speed_checked(
         }
         watch.lap("speed check");
     }
-    let chosen = speed_check::choose(&candidates);
-    let (mut kept, finished) = results.swap_remove(chosen);
-    kept.speed_check = Some(SpeedCheck { candidates, chosen });
-    Ok((kept, finished))
+    Ok(keep_chosen(candidates, results))
 }
