@@ -206,14 +206,20 @@ fn sliding_of(
 }
 
 /// The mean joint speed at the synthesis rate (when `motion` is above [`MAX_NATIVE_FPS`]) and
-/// the foot sliding of `motion`, resampled once for both.
-fn compared(motion: &Motion, body: &BodyFrame, feet: &FootJoints) -> (Option<f64>, Option<f64>) {
-    let resampled = at_synthesis_rate(motion);
-    let at = resampled.as_ref().unwrap_or(motion);
-    let positions = JointPositions::compute(at);
-    let speed =
-        resampled.as_ref().and_then(|m| mean_joint_speed(&positions, body, m.frame_time_secs()));
-    (speed, sliding_of(at, &positions, body, feet))
+/// the foot sliding of `motion`, resampled once for both; `positions` are `motion`'s own,
+/// used when it is not resampled.
+fn compared(
+    motion: &Motion,
+    positions: &JointPositions,
+    body: &BodyFrame,
+    feet: &FootJoints,
+) -> (Option<f64>, Option<f64>) {
+    let Some(resampled) = at_synthesis_rate(motion) else {
+        return (None, sliding_of(motion, positions, body, feet));
+    };
+    let positions = JointPositions::compute(&resampled);
+    let speed = mean_joint_speed(&positions, body, resampled.frame_time_secs());
+    (speed, sliding_of(&resampled, &positions, body, feet))
 }
 
 impl<'a> SpeedMeter<'a> {
@@ -227,7 +233,8 @@ impl<'a> SpeedMeter<'a> {
         stats: &SourceStats,
     ) -> Option<SpeedMeter<'a>> {
         let speed = stats.mean_joint_speed.filter(|s| *s > 0.0)?;
-        let (resampled_speed, sliding) = compared(source, body, feet);
+        let (resampled_speed, sliding) =
+            compared(source, &JointPositions::compute(source), body, feet);
         let (resampled_speed, sliding) =
             (resampled_speed.filter(|s| *s > 0.0), sliding.filter(|s| *s > 0.0));
         let frame_time = source.frame_time_secs();
@@ -245,7 +252,7 @@ impl<'a> SpeedMeter<'a> {
     ) -> Candidate {
         let positions = JointPositions::compute(motion);
         let speed = mean_joint_speed(&positions, self.body, self.frame_time).unwrap_or(0.0);
-        let (resampled_speed, sliding) = compared(motion, self.body, self.feet);
+        let (resampled_speed, sliding) = compared(motion, &positions, self.body, self.feet);
         let resampled = self.resampled_speed.map(|source| resampled_speed.unwrap_or(0.0) / source);
         let jump = largest_jump(&positions, self.body);
         Candidate {

@@ -264,6 +264,22 @@ fn a_short_clips_summary_keeps_its_one_burst_in_proportion() {
     assert!(chosen.jump_ratio <= 1.0, "{chosen:?}");
 }
 
+/// `motion` expanded to 2x by the default (content-aware) fit, at exact length.
+fn content_at_2x(motion: &Motion) -> mosum_synth::Retimed {
+    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
+    let result = retime(motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.motion.num_frames(), 2 * motion.num_frames());
+    result
+}
+
+/// At least 95% of `motion`'s distinctive windows (at the synthesis rate) play whole in the
+/// plan of `content`.
+fn assert_windows_whole(motion: &Motion, content: &mosum_synth::content::ContentReport) {
+    let windows = windows_at_synthesis_rate(motion);
+    let whole = whole_windows(content.plan.time_map().times(), &windows);
+    assert!(whole as f64 >= 0.95 * windows.len() as f64, "{whole} of {}", windows.len());
+}
+
 /// The first 5 s of the martial arts clip: its unique segments and distinctive windows leave
 /// only calm loops, and the 2x expansion played at 0.59 of its speed (measured here); with its
 /// common phrases replayed in a row it plays at the source's speed, every distinctive window
@@ -273,17 +289,13 @@ fn a_content_expansion_whose_loops_are_calm_replays_its_common_phrases() {
     let test = "a_content_expansion_whose_loops_are_calm_replays_its_common_phrases";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
     let motion = sub_clip(&path, 0..600);
-    let windows = windows_at_synthesis_rate(&motion);
-    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
-    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
-    assert_eq!(result.motion.num_frames(), 1200);
+    let result = content_at_2x(&motion);
     let content = result.content.expect("a content-aware plan");
     eprintln!("relaxed: {:?}", content.relaxed);
     assert!(content.relaxed.iter().any(|r| r.contains("phrases replayed")), "{content:?}");
     let speed = speed_at_synthesis_rate(&result.motion) / speed_at_synthesis_rate(&motion);
     assert!((speed - 1.0).abs() < 0.1, "speed {speed}");
-    let whole = whole_windows(content.plan.time_map().times(), &windows);
-    assert!(whole as f64 >= 0.95 * windows.len() as f64, "{whole} of {}", windows.len());
+    assert_windows_whole(&motion, &content);
 }
 
 /// Seconds 5-10 of the salsa clip (120 fps) at 2x: measured here, its content plan plays at
@@ -295,10 +307,7 @@ fn a_content_result_is_checked_for_speed_after_its_polish() {
     let test = "a_content_result_is_checked_for_speed_after_its_polish";
     let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_salsa_10.bvh") else { return };
     let motion = sub_clip(&path, 600..1200);
-    let windows = windows_at_synthesis_rate(&motion);
-    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
-    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
-    assert_eq!(result.motion.num_frames(), 2 * motion.num_frames());
+    let result = content_at_2x(&motion);
     let check = result.speed_check.expect("the content result's speed was measured");
     eprintln!("{}", serde_json::to_string(&check).unwrap());
     let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
@@ -308,6 +317,5 @@ fn a_content_result_is_checked_for_speed_after_its_polish() {
     assert!((speed - 1.0).abs() < 0.05, "speed {speed}");
     let content = result.content.expect("a content-aware plan");
     assert!(content.polish.is_none(), "the rendered plan is not polished");
-    let whole = whole_windows(content.plan.time_map().times(), &windows);
-    assert!(whole as f64 >= 0.95 * windows.len() as f64, "{whole} of {}", windows.len());
+    assert_windows_whole(&motion, &content);
 }

@@ -256,17 +256,59 @@ impl SpeedRelax<'_> {
                 ) => continue,
                 Err(error) => return Err(error.into()),
             };
-            let nearer =
-                (tried.played_speed - 1.0).abs() + SPEED_STEP < (plan.played_speed - 1.0).abs();
-            if nearer && windows_played_whole(&tried, self.windows, frames) >= whole {
+            if self.improves(&plan, &tried, whole) {
                 plan = tried;
                 protected = ranges.clone();
-                if (plan.played_speed - 1.0).abs() <= self.goal {
+                if self.reached(&plan) {
                     break;
                 }
             }
         }
         Ok((plan, protected))
+    }
+
+    /// Moves from (`plan`, `protected`) to the expansion that replays the common phrases in a
+    /// row ([`plan::phrase_repeats`]) with each of `tiers` protected (played once), by the
+    /// same rule as [`SpeedRelax::run`].
+    fn phrases(
+        &self,
+        mut plan: Plan,
+        mut protected: Vec<ScoredRange>,
+        tiers: [Vec<ScoredRange>; 2],
+        config: &PlanConfig,
+    ) -> Result<(Plan, Vec<ScoredRange>), RetimeError> {
+        let whole = windows_played_whole(&plan, self.windows, self.input.motion.num_frames());
+        for ranges in tiers {
+            let input = PlanInput { protected: &ranges, ..self.input };
+            let tried = match plan::phrase_repeats(&input, self.target, config) {
+                Ok(tried) => tried,
+                Err(plan::PlanError::Infeasible { .. } | plan::PlanError::TooShort { .. }) => {
+                    continue;
+                }
+                Err(error) => return Err(error.into()),
+            };
+            if tried.time_map().len() == self.target && self.improves(&plan, &tried, whole) {
+                plan = tried;
+                protected = ranges;
+                if self.reached(&plan) {
+                    break;
+                }
+            }
+        }
+        Ok((plan, protected))
+    }
+
+    /// Whether `tried` plays nearer the source's speed than `plan` by at least [`SPEED_STEP`]
+    /// and at least `whole` distinctive windows whole.
+    fn improves(&self, plan: &Plan, tried: &Plan, whole: usize) -> bool {
+        let frames = self.input.motion.num_frames();
+        (tried.played_speed - 1.0).abs() + SPEED_STEP < (plan.played_speed - 1.0).abs()
+            && windows_played_whole(tried, self.windows, frames) >= whole
+    }
+
+    /// Whether `plan` plays within the goal of the source's speed.
+    fn reached(&self, plan: &Plan) -> bool {
+        (plan.played_speed - 1.0).abs() <= self.goal
     }
 }
 
@@ -663,32 +705,9 @@ pub(crate) fn retime_content(
         && (plan.played_speed - 1.0).abs() > config.speed_goal
     {
         let before = plan.played_speed;
-        let whole = windows_played_whole(&plan, &windows, frames);
-        for ranges in [protected.clone(), protect::windows_only(&windows, frames)] {
-            let tried = match plan::phrase_repeats(
-                &PlanInput { protected: &ranges, ..input },
-                target,
-                &config.plan,
-            ) {
-                Ok(tried) => tried,
-                Err(plan::PlanError::Infeasible { .. } | plan::PlanError::TooShort { .. }) => {
-                    continue;
-                }
-                Err(error) => return Err(error.into()),
-            };
-            let nearer =
-                (tried.played_speed - 1.0).abs() + SPEED_STEP < (plan.played_speed - 1.0).abs();
-            if nearer
-                && tried.time_map().len() == target
-                && windows_played_whole(&tried, &windows, frames) >= whole
-            {
-                plan = tried;
-                protected = ranges;
-                if (plan.played_speed - 1.0).abs() <= config.speed_goal {
-                    break;
-                }
-            }
-        }
+        let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
+        let tiers = [protected.clone(), protect::windows_only(&windows, frames)];
+        (plan, protected) = relaxed.phrases(plan, protected, tiers, &config.plan)?;
         if plan.played_speed != before {
             failures.push(format!(
                 "common phrases replayed in a row for speed: played speed {:.2} instead of \
