@@ -266,8 +266,10 @@ pub(crate) struct PatchArgs {
     pub(crate) noise: f32,
     /// When the result's mean joint speed is further than this share from the input's, also
     /// make the alternatives (summaries: alpha 1, other starts, a speed-balanced plan without
-    /// synthesis; expansions: 1 s chunks, the plan and the clip with one long loop) and keep
-    /// the one nearest the input's speed (the report lists each); 0 turns the check off.
+    /// synthesis; expansions: 1 s chunks, the plan and the clip with one long loop; for an
+    /// in-place clip still too slow, each of those turning round at the edge of its floor
+    /// range) and keep the one nearest the input's speed (the report lists each); 0 turns the
+    /// check off.
     #[arg(long, value_name = "SHARE", default_value_t = mosum_synth::patch::PatchConfig::default().speed_check)]
     pub(crate) speed_check: f64,
 }

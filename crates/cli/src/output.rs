@@ -19,7 +19,10 @@ fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
 /// interrupted run leaves no partial output: finished outputs are complete, the rest absent.
 pub(crate) fn install_interrupt_handler() {
     let result = ctrlc::set_handler(|| {
-        for path in pending().iter() {
+        // The list stays locked until the exit: a worker creates and registers its temporary
+        // file under this lock, so none is created after the files are removed.
+        let pending = pending();
+        for path in pending.iter() {
             let _ = std::fs::remove_file(path);
         }
         eprintln!("interrupted; no partial output was left");
@@ -88,13 +91,20 @@ impl OutputPlan {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        let mut file = tempfile::Builder::new()
-            .prefix(".mosum-")
-            .suffix(".tmp")
-            .tempfile_in(&folder)
-            .with_context(|| format!("{}: cannot create a temporary file", folder.display()))?;
-        let temporary = file.path().to_path_buf();
-        pending().push(temporary.clone());
+        // Created and registered under the lock of the pending list, so that an interrupt
+        // between the two cannot leave the file behind (seen under load in the interrupted
+        // folder run test).
+        let (mut file, temporary) = {
+            let mut pending = pending();
+            let file = tempfile::Builder::new()
+                .prefix(".mosum-")
+                .suffix(".tmp")
+                .tempfile_in(&folder)
+                .with_context(|| format!("{}: cannot create a temporary file", folder.display()))?;
+            let temporary = file.path().to_path_buf();
+            pending.push(temporary.clone());
+            (file, temporary)
+        };
         let written = file
             .write_all(bytes)
             .and_then(|()| {

@@ -17,7 +17,10 @@ use mosum_motion::resample::resample_to_frame_time;
 use mosum_motion::{Motion, MotionError};
 use serde::{Deserialize, Serialize};
 
-use crate::cleanup::{CleanupConfig, CleanupError, CleanupReport, SourceStats, clean_up_keeping};
+use crate::cleanup::{
+    CleanupConfig, CleanupError, CleanupReport, MotionKind, SourceStats, TranslationMode,
+    clean_up_keeping,
+};
 use crate::content::{
     ContentConfig, ContentReport, PolishConfig, polished_plan, rendered_plan, retime_content,
 };
@@ -281,6 +284,7 @@ fn even_times(count: usize, last: f64) -> TimeMap {
 }
 
 /// What a synthesizing method hands back, at the synthesis rate.
+#[derive(Clone)]
 struct Synthesized {
     motion: Motion,
     contacts: Contacts,
@@ -966,7 +970,57 @@ fn speed_checked(
             candidates.push(meter.measure(name, &finished.output, &finished.cleanup));
             results.push((result, finished));
         }
+        if !summary {
+            turned_round(post, &meter, tolerance, &mut candidates, &mut results)?;
+        }
         watch.lap("speed check");
     }
     Ok(keep_chosen(candidates, results))
+}
+
+/// For an expansion of an in-place clip whose candidates all play too slowly: each candidate
+/// finished again turning round where its root would leave the source's range, added to
+/// `candidates` and `results` (those that turned). A clip that steps forward as it moves (a
+/// kata) but comes back too little to count as locomotion replays its travel in an
+/// expansion, and the in-place control squeezes that travel out of every frame, which slows
+/// the whole body down. *Measured here* (`mosum eval`, 2x by the patch method, joint speed
+/// over the source's): seconds 5-10 of cmu/cmu_martial_04 0.85 -> 0.96, every candidate before
+/// it between 0.53 and 0.85; as the default for every in-place expansion it also turned dances
+/// that kept their speed without it (cmu/002_05 at 2x faced away for most of the result).
+fn turned_round(
+    post: &Post<'_>,
+    meter: &SpeedMeter<'_>,
+    tolerance: f64,
+    candidates: &mut Vec<speed_check::Candidate>,
+    results: &mut Vec<(Synthesized, Finished)>,
+) -> Result<(), RetimeError> {
+    let cleanup = &post.config.cleanup;
+    let in_place = match cleanup.translation {
+        TranslationMode::Auto => post.stats.kind == MotionKind::InPlace,
+        TranslationMode::InPlace => true,
+        TranslationMode::Locomotion | TranslationMode::Off => false,
+    };
+    let chosen = &candidates[speed_check::choose(candidates)];
+    if !in_place
+        || cleanup.turn_in_place
+        || chosen.speed_ratio >= 1.0
+        || speed_check::within(chosen, tolerance)
+    {
+        return Ok(());
+    }
+    let config = RetimeConfig {
+        cleanup: CleanupConfig { turn_in_place: true, ..cleanup.clone() },
+        ..post.config.clone()
+    };
+    let turning = Post { config: &config, ..*post };
+    for index in 0..results.len() {
+        let finished = turning.finish(&results[index].0, None)?;
+        if finished.cleanup.frames_turned == 0 {
+            continue;
+        }
+        let name = format!("{}{}", candidates[index].name, speed_check::TURNED_SUFFIX);
+        candidates.push(meter.measure(&name, &finished.output, &finished.cleanup));
+        results.push((results[index].0.clone(), finished));
+    }
+    Ok(())
 }

@@ -152,6 +152,10 @@ pub(crate) const PHRASE_NAMES: [&str; 2] = [
     "every phrase of the clip repeated, rendered in pose space",
 ];
 
+/// Name suffix of a candidate finished again turning round at the edge of the source's range
+/// (`CleanupConfig::turn_in_place`).
+pub(crate) const TURNED_SUFFIX: &str = ", turned round at the edge of the range";
+
 /// The report's name of a content plan rendered in pose space instead of polished, the
 /// content method's one alternative.
 pub(crate) const CONTENT_RENDERED_NAME: &str = "the plan rendered in pose space, not polished";

@@ -247,6 +247,29 @@ fn a_walk_expanded_turns_round_on_the_sources_floor_at_its_pace() {
     }
 }
 
+/// Seconds 5-10 of cmu/cmu_martial_04 (120 fps) step forward as they move but come back too
+/// little to count as locomotion: at 2x the in-place control of every patch candidate squeezes
+/// the replayed travel out (measured here: 0.53-0.85 of the source's joint speed). The check
+/// then finishes its candidates again turning round at the edge of the source's range, and one
+/// of those plays at the source's speed with its root in range.
+#[test]
+fn an_in_place_expansion_that_travels_turns_round_for_speed() {
+    let test = "an_in_place_expansion_that_travels_turns_round_for_speed";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
+    let motion = sub_clip(&path, 600..1200);
+    let check = checked_patch(&motion, 2.0);
+    let turned = check.candidates.iter().position(|c| c.name.contains("turned round"));
+    let turned = turned.expect("candidates turned round");
+    assert!(check.chosen >= turned, "a turned candidate is kept: {check:?}");
+    let chosen = &check.candidates[check.chosen];
+    for speed in [chosen.speed_ratio, chosen.speed_ratio_resampled.unwrap()] {
+        assert!((0.9..=1.1).contains(&speed), "joint speed {speed}");
+    }
+    assert!(chosen.drift_ratio.unwrap() <= 1.2, "drift {:?}", chosen.drift_ratio);
+    assert!(chosen.sliding_ratio.unwrap() <= 1.1, "sliding {:?}", chosen.sliding_ratio);
+    assert!(chosen.jump_ratio <= 1.0 + 1e-3, "jump {}", chosen.jump_ratio);
+}
+
 /// A short clip that is calm but for one burst (formats/test_mocapbank, seconds 7-15: a burst
 /// of 3.6x the clip's mean joint speed over 2 s): its 0.5x summary must keep about half of the
 /// burst. Every synthesis keeps all of it (measured here: 1.68-1.73 of the clip's speed) and the

@@ -47,6 +47,12 @@ pub struct CleanupConfig {
     /// leave the source's floor range (see `turn`), keeping its travel per second; `false`
     /// lets it walk on in a straight line.
     pub turn_back: bool,
+    /// With in-place control, a result longer than its source whose root would leave the
+    /// source's range also turns round there (see `turn`) before it is held in the range,
+    /// instead of having the travel of its moves squeezed out. Off by default: a turn changes
+    /// where the figure faces (a dance faces its audience). The patch method's speed check
+    /// turns it on for its alternatives when every candidate plays too slowly.
+    pub turn_in_place: bool,
 }
 
 impl Default for CleanupConfig {
@@ -59,6 +65,7 @@ impl Default for CleanupConfig {
             even_pops: true,
             translation: TranslationMode::Auto,
             turn_back: true,
+            turn_in_place: false,
         }
     }
 }

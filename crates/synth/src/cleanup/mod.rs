@@ -104,6 +104,9 @@ pub struct CleanupReport {
     pub unreached: usize,
     /// Frames whose root was moved by translation control.
     pub frames_translated: usize,
+    /// Frames whose root path and heading a turn rotated (see `turn`; locomotion expansions,
+    /// and in-place ones with [`CleanupConfig::turn_in_place`]).
+    pub frames_turned: usize,
     /// Frames whose root was lifted to keep the feet above the floor.
     pub frames_lifted: usize,
     /// Frames re-timed to spread a step of the synthesized result larger than the source's
@@ -220,22 +223,28 @@ pub fn clean_up_keeping(
     };
     // Frames that a turn rotates progressively are no longer copies: their feet get pinned.
     let mut kept = keep.to_vec();
+    let duration = result.num_frames() as f64 * result.frame_time_secs();
+    let source_duration = source.num_frames as f64 * source.frame_time_secs;
+    let mut frames_turned = 0;
     let frames_translated = match translation {
-        TranslationMode::InPlace => translation::in_place(result, body, source, keep),
+        TranslationMode::InPlace => {
+            if config.turn_in_place && duration > source_duration {
+                frames_turned = turn::turn_back(result, body, source, &mut kept);
+            }
+            frames_turned.max(translation::in_place(result, body, source, &kept))
+        }
         TranslationMode::Locomotion => {
             let travelled = translation::locomotion(result, body, source, keep);
-            let summary = result.num_frames() as f64 * result.frame_time_secs()
-                < source.num_frames as f64 * source.frame_time_secs;
-            if summary {
+            if duration < source_duration {
                 travelled.max(translation::clamp_to_range(result, body, source, keep))
             } else if config.turn_back {
-                let turned = turn::turn_back(result, body, source, &mut kept);
-                let held = if turned > 0 {
+                frames_turned = turn::turn_back(result, body, source, &mut kept);
+                let held = if frames_turned > 0 {
                     translation::clamp_to_range(result, body, source, &kept)
                 } else {
                     0
                 };
-                travelled.max(turned).max(held)
+                travelled.max(frames_turned).max(held)
             } else {
                 travelled
             }
@@ -304,6 +313,7 @@ pub fn clean_up_keeping(
         feet_skipped,
         unreached: pinned.unreached,
         frames_translated,
+        frames_turned,
         frames_lifted,
         largest_jump_before: before.jump,
         largest_jump_after: after.jump,

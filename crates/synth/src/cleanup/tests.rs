@@ -584,3 +584,42 @@ fn a_short_straight_walk_is_locomotion() {
     assert_eq!(short.stats.kind, MotionKind::InPlace);
     assert_eq!(Setup::new(walking(&short, 0.15)).stats.kind, MotionKind::InPlace);
 }
+
+/// An in-place clip that steps forward as it moves, by less than locomotion's net travel, and
+/// an expansion that plays it twice on from where it ended: the in-place control holds the
+/// root by squeezing the travel out of every frame, which slows the whole body; with
+/// `turn_in_place` the result turns round at the edge of the range instead and keeps more of
+/// its pace, its root in range and its feet on the floor.
+#[test]
+fn an_in_place_expansion_that_travels_turns_round_when_asked() {
+    let demo = Setup::demo();
+    let n = (3.0 * demo.motion.fps()).round() as usize;
+    let piece = demo.motion.select_frames(&(0..n).collect::<Vec<_>>());
+    let height = demo.body.body_height;
+    let forward = |frame: usize| DVec3::new(0.0, 0.0, 0.45 * height * frame as f64 / n as f64);
+    let source = Setup::new(shift_root(&piece, forward));
+    assert_eq!(source.stats.kind, MotionKind::InPlace);
+    let frames: Vec<usize> = (0..2 * n).map(|f| f % n).collect();
+    let long = shift_root(&piece.select_frames(&frames), forward);
+    let labels: Vec<bool> =
+        frames.iter().flat_map(|&f| source.contacts.frame(f).to_vec()).collect();
+    let contacts = Contacts::from_labels(frames.len(), source.feet.joints.len(), labels).unwrap();
+    let clean = |config: &CleanupConfig| {
+        let mut result = long.clone();
+        let (body, feet, stats) = (&source.body, &source.feet, &source.stats);
+        clean_up(&mut result, &contacts, body, feet, stats, config).unwrap()
+    };
+    let squeezed = clean(&CleanupConfig::default());
+    assert_eq!((squeezed.translation, squeezed.frames_turned), (TranslationMode::InPlace, 0));
+    let turned = clean(&CleanupConfig { turn_in_place: true, ..CleanupConfig::default() });
+    assert!(turned.frames_turned > 0);
+    let drift = turned.root_drift_after.unwrap();
+    assert!(turned.root_drift_before.unwrap() > 2.0 && drift <= 1.2, "drift {drift}");
+    let speed = |report: &CleanupReport| report.mean_speed_ratio_after.unwrap();
+    assert!(speed(&turned) > speed(&squeezed) + 0.05, "{} {}", speed(&turned), speed(&squeezed));
+    assert!((0.9..=1.1).contains(&speed(&turned)), "joint speed {}", speed(&turned));
+    let sliding = turned.foot_sliding_ratio_after.unwrap();
+    assert!(sliding <= 1.1, "foot sliding {sliding}x the source's");
+    let jump = turned.largest_jump_after;
+    assert!(jump <= turned.largest_jump_before.max(source.stats.largest_jump) + 1e-9);
+}
