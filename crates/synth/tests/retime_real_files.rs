@@ -342,3 +342,34 @@ fn a_content_result_is_checked_for_speed_after_its_polish() {
     assert!(content.polish.is_none(), "the rendered plan is not polished");
     assert_windows_whole(&motion, &content);
 }
+
+/// The first 12 s of the ballet (24 fps) at 2x: its polished content plan plays at 0.83 of
+/// the source's speed, and the same plan rendered in pose space at 0.96 (measured here); the
+/// render's drift correction had moved the frames of its last protected piece by a hair, so a
+/// capture step replayed there stepped 1.006 times the source's largest and the rendered plan
+/// was refused. Protected frames now move rigidly, and it is kept.
+#[test]
+fn a_rendered_content_plan_replays_its_protected_steps_exactly() {
+    let test = "a_rendered_content_plan_replays_its_protected_steps_exactly";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/ballet.bvh") else { return };
+    let motion = sub_clip(&path, 0..288);
+    let result = content_at_2x(&motion);
+    let check = result.speed_check.expect("the content result's speed was measured");
+    eprintln!("{}", serde_json::to_string(&check).unwrap());
+    let rendered = check.candidates.iter().find(|c| c.name.contains("rendered in pose space"));
+    let rendered = rendered.expect("the plan was rendered too");
+    assert!(rendered.jump_ratio <= 1.0 + 1e-9, "{rendered:?}");
+    let chosen = &check.candidates[check.chosen];
+    assert_eq!(chosen.name, rendered.name);
+    assert!((chosen.speed_ratio - 1.0).abs() <= 0.1, "{chosen:?}");
+    // Synthesized at its own 24 fps: the windows of the clip itself, every one whole.
+    assert!(motion.fps() <= MAX_NATIVE_FPS);
+    let windows: Vec<(usize, usize)> = distinctive_windows(&motion, &DistinctiveConfig::default())
+        .unwrap()
+        .iter()
+        .map(|w| (w.start_frame, w.end_frame))
+        .collect();
+    let content = result.content.expect("a content-aware plan");
+    let whole = whole_windows(content.plan.time_map().times(), &windows);
+    assert_eq!(whole, windows.len());
+}

@@ -226,7 +226,7 @@ pub(crate) fn locomotion(
 /// Runs `[start, end)` of `keep` frames, with runs less than `min_gap` frames apart merged into
 /// one block (the frames between them are moved with it), so that two neighbouring copies never
 /// get different corrections across a gap too short to take up the difference smoothly.
-fn blocks(keep: &[bool], min_gap: usize) -> Vec<(usize, usize)> {
+pub(crate) fn blocks(keep: &[bool], min_gap: usize) -> Vec<(usize, usize)> {
     let mut blocks: Vec<(usize, usize)> = Vec::new();
     for run in runs_where(keep.len(), |f| keep[f]) {
         match blocks.last_mut() {
@@ -238,7 +238,7 @@ fn blocks(keep: &[bool], min_gap: usize) -> Vec<(usize, usize)> {
 }
 
 /// Frames below which a gap between two kept runs is moved with them ([`blocks`]).
-fn min_gap_frames(frame_time_secs: f64) -> usize {
+pub(crate) fn min_gap_frames(frame_time_secs: f64) -> usize {
     half_window(MIN_GAP_SECS, frame_time_secs).saturating_mul(2).saturating_add(1)
 }
 
@@ -246,7 +246,7 @@ fn min_gap_frames(frame_time_secs: f64) -> usize {
 /// correction (`corrected - path`) is replaced by its value at the run's middle, so a frame
 /// copied from the source keeps its steps exactly; between runs the correction takes up the
 /// difference linearly, so the path stays continuous. `keep` empty: `corrected` as it is.
-fn rigid_in_kept(
+pub(crate) fn rigid_in_kept(
     path: &[[f64; 2]],
     corrected: &[[f64; 2]],
     keep: &[bool],

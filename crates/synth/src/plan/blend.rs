@@ -13,6 +13,7 @@ use mosum_motion::resample::sample;
 use mosum_motion::{DQuat, DVec3, Motion, world_positions};
 
 use super::{Plan, PlanError};
+use crate::cleanup::translation::{blocks, min_gap_frames, rigid_in_kept};
 
 /// A rotation about up by `yaw` radians followed by a floor translation (file units).
 #[derive(Clone, Copy, Debug)]
@@ -149,8 +150,17 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
     )?)
 }
 
+/// Largest spread (body heights) of the drift correction over a block of protected frames
+/// for which the block moves rigidly instead (see [`correct_drift`]). *Measured here*, 2x
+/// renders: ballet's first 12 s, 0.026 (rigid: its replayed capture step no longer grows);
+/// formats/A_test's first 11 s, 0.14 (rigid, its root drifted to 1.9 times the source's
+/// range); cmu/01_03 12-24 s, 1.02.
+const RIGID_MAX_SPREAD: f64 = 0.05;
+
 /// For in-place clips: subtracts the Gaussian low-pass of (rendered - source) root floor
-/// offsets from the rendered root path.
+/// offsets from the rendered root path; a block of protected frames over which that
+/// correction spreads by at most [`RIGID_MAX_SPREAD`] takes its value at the block's middle
+/// instead, the frames between blocks the difference linearly.
 fn correct_drift(
     plan: &Plan,
     motion: &Motion,
@@ -181,10 +191,37 @@ fn correct_drift(
         })
         .collect();
     let smooth = gaussian(&offsets, sigma);
-    for (i, c) in smooth.iter().enumerate() {
+    let path: Vec<[f64; 2]> =
+        (0..source_root.len()).map(|i| body.plane(translations[i * slots])).collect();
+    let corrected: Vec<[f64; 2]> =
+        path.iter().zip(&smooth).map(|(p, c)| [p[0] - c[0], p[1] - c[1]]).collect();
+    // The protected pieces' frames (after their blend in) move rigidly where the smooth
+    // correction would move them by a hair only, so that a kept copy keeps its steps exactly:
+    // ballet's first 12 s at 2x replayed a capture step at 1.006 times the source's largest.
+    // Protected runs closer than the Gaussian's reach move as one block, so that a gap's ramp
+    // is no steeper than the Gaussian's own transitions (a 17-frame gap between two protected
+    // runs took up their difference at 2.5 times the clip's joint speed: cmu/01_03 12-24 s).
+    let n = path.len();
+    let mut keep = vec![false; n];
+    for piece in plan.pieces.iter().filter(|p| p.protected) {
+        let start = (piece.output_start + piece.blend_in_frames).min(n);
+        keep[start..(piece.output_start + piece.frames).min(n)].fill(true);
+    }
+    let min_gap = min_gap_frames(motion.frame_time_secs()).max((3.0 * sigma).ceil() as usize);
+    for (start, end) in blocks(&keep, min_gap) {
+        let middle = smooth[(start + end) / 2];
+        let spread = smooth[start..end]
+            .iter()
+            .map(|c| (c[0] - middle[0]).hypot(c[1] - middle[1]))
+            .fold(0.0, f64::max);
+        if spread > RIGID_MAX_SPREAD * body.body_height {
+            keep[start..end].fill(false);
+        }
+    }
+    let rigid = rigid_in_kept(&path, &corrected, &keep, min_gap);
+    for (i, point) in rigid.iter().enumerate() {
         let root = &mut translations[i * slots];
-        let [u, v] = body.plane(*root);
-        *root = body.point([u - c[0], v - c[1]], body.height(*root));
+        *root = body.point(*point, body.height(*root));
     }
 }
 

@@ -253,6 +253,39 @@ fn rendering_keeps_root_steps_and_range_near_the_source() {
     }
 }
 
+/// The frames of a protected piece (after its blend in) are the source's moved rigidly: every
+/// joint steps exactly as in the source, so the render's drift correction cannot make a
+/// replayed capture step larger than the source's largest.
+#[test]
+fn rendering_moves_protected_pieces_rigidly() {
+    let f = fixture();
+    let joints = f.motion.num_joints();
+    let world = mosum_motion::world_positions_all(&f.motion);
+    let tolerance = 1e-9 * f.body.body_height;
+    for target in [570, 2280, 2850] {
+        let p = plan_to(target);
+        let out = render(&p, &f.motion, &f.body).unwrap();
+        let rendered = mosum_motion::world_positions_all(&out);
+        let times = p.time_map();
+        let mut checked = 0;
+        for piece in p.pieces.iter().filter(|piece| piece.protected) {
+            let start = piece.output_start + piece.blend_in_frames + 1;
+            for o in start..piece.output_start + piece.frames {
+                let (t, u) = (times.times()[o - 1], times.times()[o]);
+                assert_eq!((t.fract(), u - t), (0.0, 1.0), "{target}: frame {o} is a copy");
+                let s = t as usize;
+                for j in 0..joints {
+                    let source = (world[(s + 1) * joints + j] - world[s * joints + j]).length();
+                    let step = (rendered[o * joints + j] - rendered[(o - 1) * joints + j]).length();
+                    assert!((step - source).abs() <= tolerance, "{target}: frame {o} joint {j}");
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 100, "{target}: {checked} protected steps");
+    }
+}
+
 #[test]
 fn all_pairs_costs_match_the_direct_distance_and_are_symmetric() {
     let f = fixture();
