@@ -86,12 +86,16 @@ impl PointClouds {
         if self.num_frames == 0 {
             return 0.0;
         }
-        let cloud = |frame: usize| -> Vec<[f64; 3]> {
-            window_frames(frame.min(self.num_frames - 1), window, self.num_frames)
+        // Streamed from the frames, not copied into two clouds first: the summary of a long
+        // clip looks up millions of these (perf, 18 copies of cmu_05_20_daz concatenated to
+        // 20,000 frames at 0.5x: a fifth of the run went to allocating the clouds).
+        let last = self.num_frames - 1;
+        let cloud = |frame: usize| {
+            window_frames(frame.min(last), window, self.num_frames)
                 .flat_map(|f| self.frame(f).iter().map(|p| p.map(f64::from)))
-                .collect()
         };
-        aligned_distance(&cloud(a), &cloud(b))
+        let n = window * self.num_joints;
+        aligned_distance_of(n, || cloud(a), || cloud(b))
     }
 }
 
@@ -105,14 +109,27 @@ fn window_frames(frame: usize, window: usize, num_frames: usize) -> impl Iterato
 /// as `[u, v, y]`) after the best rotation about up and floor translation of `b` onto `a`.
 pub fn aligned_distance(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
     let n = a.len().min(b.len());
+    aligned_distance_of(n, || a[..n].iter().copied(), || b[..n].iter().copied())
+}
+
+/// [`aligned_distance`] of the first `n` points that `a()` and `b()` yield (each is called
+/// twice: once for the means, once for the sums).
+fn aligned_distance_of<A, B>(n: usize, a: impl Fn() -> A, b: impl Fn() -> B) -> f64
+where
+    A: Iterator<Item = [f64; 3]>,
+    B: Iterator<Item = [f64; 3]>,
+{
     if n == 0 {
         return 0.0;
     }
     let inv = 1.0 / n as f64;
-    let mean = |c: &[[f64; 3]], i: usize| c[..n].iter().map(|p| p[i]).sum::<f64>() * inv;
-    let (au, av, bu, bv) = (mean(a, 0), mean(a, 1), mean(b, 0), mean(b, 1));
+    let means = |points: &mut dyn Iterator<Item = [f64; 3]>| {
+        let (u, v) = points.take(n).fold((0.0, 0.0), |(u, v), p| (u + p[0], v + p[1]));
+        (u * inv, v * inv)
+    };
+    let ((au, av), (bu, bv)) = (means(&mut a()), means(&mut b()));
     let (mut dot, mut cross, mut squares) = (0.0, 0.0, 0.0);
-    for (p, q) in a[..n].iter().zip(&b[..n]) {
+    for (p, q) in a().zip(b()).take(n) {
         let (pu, pv, qu, qv) = (p[0] - au, p[1] - av, q[0] - bu, q[1] - bv);
         dot += pu * qu + pv * qv;
         cross += pu * qv - pv * qu;

@@ -274,7 +274,14 @@ pub(crate) struct Context {
     pub(crate) energy: Vec<f64>,
     /// The joint point clouds the costs were computed from.
     pub(crate) clouds: PointClouds,
+    /// Transition costs computed directly where the table is a coarse grid ([`Context::cut_cost`]),
+    /// by (from, to) frame, up to [`MAX_CACHED_CUT_COSTS`]: the speed balance plans a long
+    /// clip's summary up to 15 times over the same landings.
+    cut_costs: std::sync::Mutex<std::collections::HashMap<(u32, u32), f32>>,
 }
+
+/// Most directly computed transition costs a [`Context`] remembers (about 30 MB).
+const MAX_CACHED_CUT_COSTS: usize = 2_000_000;
 
 impl Context {
     fn new(input: &PlanInput<'_>, config: &PlanConfig) -> Result<Context, PlanError> {
@@ -315,6 +322,7 @@ impl Context {
             heading: heading.collect(),
             energy,
             clouds,
+            cut_costs: Default::default(),
         })
     }
 
@@ -336,6 +344,7 @@ impl Context {
             floor: self.floor,
             energy: self.energy[range].to_vec(),
             clouds,
+            cut_costs: Default::default(),
         }
     }
 
@@ -343,10 +352,18 @@ impl Context {
     /// it has every frame, computed directly where the table is a coarse grid (long clips).
     pub(crate) fn cut_cost(&self, a: usize, b: usize) -> f32 {
         if self.costs.stride() == 1 {
-            self.costs.cost(a, b)
-        } else {
-            self.clouds.window_distance(a, b, self.frames.window) as f32
+            return self.costs.cost(a, b);
         }
+        let key = (a as u32, b as u32);
+        let mut cache = self.cut_costs.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(&cost) = cache.get(&key) {
+            return cost;
+        }
+        let cost = self.clouds.window_distance(a, b, self.frames.window) as f32;
+        if cache.len() < MAX_CACHED_CUT_COSTS {
+            cache.insert(key, cost);
+        }
+        cost
     }
 
     /// How far, squared, a replay of `play` leaves the source's floor range when the seam puts
