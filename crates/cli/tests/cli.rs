@@ -226,6 +226,14 @@ fn patch_reaches_any_length_and_reports_its_run() {
         assert_eq!(run["config"]["method"]["patch_size"], 11);
         assert!(report["mosum_version"].is_string());
         assert!(run["timings_secs"]["stages"].as_array().is_some_and(|s| !s.is_empty()));
+        // The report measures the written file exactly as `mosum eval` does.
+        if matches!(scale, "0.5" | "2") {
+            let eval = mosum(&["eval", "demo.bvh", name, "--json"], dir.path());
+            assert_eq!(code(&eval), 0, "{}", stderr(&eval));
+            let eval: serde_json::Value = serde_json::from_str(&stdout(&eval)).unwrap();
+            assert_eq!(run["eval"], eval, "x{scale}");
+            assert!(run["eval"]["physical"]["foot_sliding"]["ratio"].is_number());
+        }
     }
 }
 

@@ -84,7 +84,8 @@ fn process(
             seed: args.seed,
             external_polish: Default::default(),
         };
-        let (_, frames) = fit_one(&loaded, &config, codebook, &plan, &ProgressBar::hidden())?;
+        let (_, frames) =
+            fit_one(&loaded, &config, codebook, &plan, &ProgressBar::hidden(), false)?;
         Ok((loaded.motion.num_frames(), frames))
     };
     // A bug must not stop the other files: a panic is reported as this file's failure.

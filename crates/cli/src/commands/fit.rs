@@ -8,6 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use mosum_analysis::Codebook;
+use mosum_metrics::{MetricsConfig, evaluate};
 use mosum_motion::Motion;
 use mosum_synth::cleanup::CleanupConfig;
 use mosum_synth::content::ContentConfig;
@@ -23,14 +24,21 @@ use crate::commands::analyze::read_codebook;
 use crate::input::{Loaded, load};
 use crate::output::OutputPlan;
 
+/// Largest comparison (source frames x result frames, at the metrics' rate) that a report
+/// measures: above it the `eval` record says it was skipped. *Measured here*: 20,000 frames of
+/// daz (5,000 at 30 fps) against their 2x expansion, 50 M cells, took 5 s.
+const REPORT_EVAL_MAX_CELLS: f64 = 16e6;
+
 /// Retimes one loaded motion and writes it through `plan`; returns the run's report record and
-/// the number of frames written.
+/// the number of frames written. With `measure`, the record's `eval` holds the written file
+/// measured against the input as `mosum eval --json` measures it.
 pub(crate) fn fit_one(
     loaded: &Loaded,
     config: &RetimeConfig,
     codebook: Option<&Codebook>,
     plan: &OutputPlan,
     bar: &ProgressBar,
+    measure: bool,
 ) -> Result<(serde_json::Value, usize)> {
     let run_started = Instant::now();
     let retimed = retime_with_bar(loaded, config, codebook, bar)?;
@@ -40,6 +48,9 @@ pub(crate) fn fit_one(
     let write_started = Instant::now();
     plan.write(bytes.as_bytes())?;
     let write_secs = write_started.elapsed().as_secs_f64();
+    let eval_started = Instant::now();
+    let eval = measure.then(|| evaluation(loaded, bytes.as_bytes()));
+    let eval_secs = measure.then(|| eval_started.elapsed().as_secs_f64());
     let record = json!({
         "output": plan.path().display().to_string(),
         "config": config,
@@ -57,11 +68,41 @@ pub(crate) fn fit_one(
             "stages": retimed.timings,
             "to_layout": layout_secs,
             "write": write_secs,
+            "eval": eval_secs,
             "run": run_started.elapsed().as_secs_f64(),
         },
+        "eval": eval,
         "source_times": retimed.time_map.times(),
     });
     Ok((record, retimed.motion.num_frames()))
+}
+
+/// The written result (`bytes`, read back as `mosum eval` reads it) measured against the input,
+/// as JSON; `{"skipped": reason}` when it cannot be measured or the comparison is larger than
+/// [`REPORT_EVAL_MAX_CELLS`].
+fn evaluation(loaded: &Loaded, bytes: &[u8]) -> serde_json::Value {
+    let skipped = |reason: String| json!({ "skipped": reason });
+    let result = match mosum_bvh::parse(bytes, &Default::default())
+        .map_err(|e| e.to_string())
+        .and_then(|parsed| parsed.file.to_motion().map_err(|e| e.to_string()))
+    {
+        Ok(result) => result,
+        Err(error) => return skipped(format!("cannot read the result back: {error}")),
+    };
+    let config = MetricsConfig::default();
+    let rate = config.rate_for(loaded.motion.fps());
+    let cells = loaded.motion.duration_secs() * rate * result.duration_secs() * rate;
+    if cells > REPORT_EVAL_MAX_CELLS {
+        return skipped(format!(
+            "{cells:.0} comparison cells (source x result frames at {rate:.0} fps) exceed \
+             {REPORT_EVAL_MAX_CELLS:.0}; run `mosum eval` on the files"
+        ));
+    }
+    match evaluate(&loaded.motion, &result, &config) {
+        Ok(evaluation) => serde_json::to_value(evaluation)
+            .unwrap_or_else(|error| skipped(format!("cannot serialize the evaluation: {error}"))),
+        Err(error) => skipped(error.to_string()),
+    }
 }
 
 /// Retimes one loaded motion, driving `bar` and warning (above it) when the method fell back.
@@ -278,7 +319,8 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
         let mut config = retime_config(&args.length, method.clone(), *seed);
         config.cleanup = cleanup_config(args);
         let bar = progress_bar(ui, method.name());
-        let (record, frames) = fit_one(&loaded, &config, codebook.as_ref(), plan, &bar)?;
+        let measure = report_out.is_some();
+        let (record, frames) = fit_one(&loaded, &config, codebook.as_ref(), plan, &bar, measure)?;
         bar.finish_and_clear();
         ui.note(&format!(
             "wrote {} ({} -> {} frames, {:.2} s -> {:.2} s, method {}, seed {})",

@@ -78,7 +78,9 @@ pub struct CleanupReport {
     /// The translation control applied ([`TranslationMode::Auto`] resolved to `InPlace` or
     /// `Locomotion`).
     pub translation: TranslationMode,
-    /// [`measure::foot_sliding`] before the clean-up (with the given contacts).
+    /// [`measure::foot_sliding`] before the clean-up (with the given contacts: those carried
+    /// through synthesis, at the result's own frame rate; `mosum eval` detects contacts on
+    /// each motion at about 30 fps instead, and `mosum fit --report` gives its figures too).
     pub foot_sliding_before: Option<f64>,
     /// [`measure::foot_sliding`] after.
     pub foot_sliding_after: Option<f64>,
