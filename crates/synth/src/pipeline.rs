@@ -978,9 +978,14 @@ fn speed_checked(
     Ok(keep_chosen(candidates, results))
 }
 
-/// For an expansion of an in-place clip whose candidates all play too slowly: each candidate
-/// finished again turning round where its root would leave the source's range, added to
-/// `candidates` and `results` (those that turned). A clip that steps forward as it moves (a
+/// How many of the speed check's candidates, nearest the source's speed first, [`turned_round`]
+/// finishes again.
+const TURNED_CANDIDATES: usize = 3;
+
+/// For an expansion of an in-place clip whose candidates all play too slowly: the
+/// [`TURNED_CANDIDATES`] nearest the source's speed finished again, turning round where their
+/// root would leave the source's range, and added to `candidates` and `results` (those that
+/// turned). A clip that steps forward as it moves (a
 /// kata) but comes back too little to count as locomotion replays its travel in an
 /// expansion, and the in-place control squeezes that travel out of every frame, which slows
 /// the whole body down. *Measured here* (`mosum eval`, 2x by the patch method, joint speed
@@ -1013,7 +1018,12 @@ fn turned_round(
         ..post.config.clone()
     };
     let turning = Post { config: &config, ..*post };
-    for index in 0..results.len() {
+    // The nearest few only: each is a second finished output (and a copy of its synthesis),
+    // which a long clip's memory would feel.
+    let mut nearest: Vec<usize> = (0..results.len()).collect();
+    nearest.sort_by(|&a, &b| candidates[a].error().total_cmp(&candidates[b].error()));
+    nearest.truncate(TURNED_CANDIDATES);
+    for index in nearest {
         let finished = turning.finish(&results[index].0, None)?;
         if finished.cleanup.frames_turned == 0 {
             continue;

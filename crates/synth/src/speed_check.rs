@@ -95,7 +95,7 @@ pub struct Candidate {
 
 impl Candidate {
     /// The larger of `|ln(speed ratio)|` at both rates; infinite for a still result.
-    fn error(&self) -> f64 {
+    pub(crate) fn error(&self) -> f64 {
         let ln = |r: f64| if r > 0.0 { r.ln().abs() } else { f64::INFINITY };
         ln(self.speed_ratio).max(self.speed_ratio_resampled.map_or(0.0, ln))
     }
