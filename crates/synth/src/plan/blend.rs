@@ -153,9 +153,8 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
 /// Largest spread (body heights) of the drift correction over a block of protected frames
 /// for which the block moves rigidly instead (see [`correct_drift`]). *Measured here*, 2x
 /// renders: ballet's first 12 s, 0.026 (made rigid, its replayed capture step no longer
-/// grows); formats/A_test's first 11 s, 0.14, and cmu/01_03 12-24 s, 1.02 (made rigid, A_test's
-/// root drifted to 1.9 times the source's range and cmu/01_03's gaps played 1.17 times too
-/// fast: they stay smooth).
+/// grows); formats/A_test's first 11 s, 0.14 (made rigid, its root drifted to 1.9 times the
+/// source's range: it stays smooth); cmu/01_03 12-24 s, 1.02.
 const RIGID_MAX_SPREAD: f64 = 0.05;
 
 /// For in-place clips: subtracts the Gaussian low-pass of (rendered - source) root floor
