@@ -8,7 +8,8 @@
 //! issue 3 is checked on may be a few seconds long, where a plan has few cut points) and ends
 //! with the figures that miss issue 3's bounds: foot sliding above 1.1x, drift above 1.2x, a
 //! jump above the source's largest at the input's rate, joint speed outside 0.9-1.1x at either
-//! rate.
+//! rate; a content summary's speed miss says whether any summary that keeps every distinctive
+//! window whole could play at the source's speed ([`summary_bound`]).
 
 use std::path::Path;
 use std::process::Command;
@@ -101,6 +102,66 @@ fn number(value: &serde_json::Value, key: &str) -> Option<f64> {
 
 fn cell(value: Option<f64>) -> String {
     value.map_or_else(|| "-".into(), |v| format!("{v:.2}"))
+}
+
+/// What a 0.5x summary that keeps every distinctive window whole can play at, as words: the
+/// windows' frames (at the metrics' rate, 30 fps above 40) against the target, and the mean
+/// joint speed (over the clip's, frame-to-frame steps averaged over the joints) of the windows
+/// filled with the calmest or the liveliest of the other frames: when 1 lies outside that
+/// range (or the windows alone exceed the target), the miss is structural. About: the plan
+/// also needs cut points and blends.
+fn summary_bound(clip: &Path) -> String {
+    let Ok(bytes) = std::fs::read(clip) else { return String::new() };
+    let Ok(parsed) = mosum_bvh::parse(&bytes, &Default::default()) else { return String::new() };
+    let Ok(motion) = parsed.file.to_motion() else { return String::new() };
+    let metrics = mosum_metrics::MetricsConfig::default();
+    let rate = metrics.rate_for(motion.fps());
+    let motion = if rate < motion.fps() {
+        match mosum_motion::resample::resample_to_frame_time(&motion, 1.0 / rate) {
+            Ok(resampled) => resampled,
+            Err(_) => return String::new(),
+        }
+    } else {
+        motion
+    };
+    let Ok(windows) = mosum_analysis::distinctive_windows(&motion, &metrics.distinctive()) else {
+        return String::new();
+    };
+    let n = motion.num_frames();
+    if n < 2 {
+        return String::new();
+    }
+    let world = mosum_motion::world_positions_all(&motion);
+    let joints = motion.num_joints().max(1);
+    let speed: Vec<f64> = (0..n)
+        .map(|f| {
+            let (a, b) = if f + 1 < n { (f, f + 1) } else { (f - 1, f) };
+            let step = |j: usize| (world[b * joints + j] - world[a * joints + j]).length();
+            (0..joints).map(step).sum::<f64>() / joints as f64
+        })
+        .collect();
+    let mean = speed.iter().sum::<f64>() / n as f64;
+    let mut in_window = vec![false; n];
+    for w in &windows {
+        in_window[w.start_frame.min(n)..w.end_frame.min(n)].fill(true);
+    }
+    let kept: f64 = (0..n).filter(|&f| in_window[f]).map(|f| speed[f]).sum();
+    let count = in_window.iter().filter(|&&w| w).count();
+    let target = n / 2;
+    if count >= target || mean <= 0.0 {
+        return format!(" (structural: the windows alone are {count} of the {target} frames)");
+    }
+    let mut rest: Vec<f64> = (0..n).filter(|&f| !in_window[f]).map(|f| speed[f]).collect();
+    rest.sort_by(f64::total_cmp);
+    let fill = target - count;
+    let ratio = |sum: f64| (kept + sum) / target as f64 / mean;
+    let (calm, lively) =
+        (ratio(rest[..fill].iter().sum()), ratio(rest[rest.len() - fill..].iter().sum()));
+    let verdict = if (calm..=lively).contains(&1.0) { "reachable" } else { "structural" };
+    format!(
+        " ({verdict}: windows {count} of {target} frames, speed with the calmest to the \
+         liveliest fill {calm:.2}-{lively:.2})"
+    )
 }
 
 /// One table row: fit, eval, and the figures, with the issue 3 bounds they miss; `Err` (with a
@@ -204,7 +265,13 @@ fn main() {
                         println!("| {name} | {method} | {scale}x | {cells} |");
                         results += 1;
                         if !misses.is_empty() {
-                            missed.push(format!("{name} {method} {scale}x: {}", misses.join(", ")));
+                            let mut line =
+                                format!("{name} {method} {scale}x: {}", misses.join(", "));
+                            let speed_missed = misses.iter().any(|m| m.starts_with("speed"));
+                            if method == "content" && scale == "0.5" && speed_missed {
+                                line += &summary_bound(path);
+                            }
+                            missed.push(line);
                         }
                     }
                     Err(reason) => println!("| {name} | {method} | {scale}x | failed: {reason} |"),
