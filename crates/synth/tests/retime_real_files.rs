@@ -373,3 +373,33 @@ fn a_rendered_content_plan_replays_its_protected_steps_exactly() {
     let whole = whole_windows(content.plan.time_map().times(), &windows);
     assert_eq!(whole, windows.len());
 }
+
+/// Seconds 22-32 of formats/A_test (40 fps) at 0.5x: its distinctive windows fill the last
+/// 3.75 s, the calm middle or the lively opening fill the rest, and the summary's speed
+/// balance finds only those two (measured here: 1.24 of the source's speed, the windows
+/// whole). Two excerpts holding the windows mix both: the source's speed, every window whole.
+#[test]
+fn a_content_summary_that_plays_off_tries_two_excerpts_holding_its_windows() {
+    let test = "a_content_summary_that_plays_off_tries_two_excerpts_holding_its_windows";
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
+    let motion = sub_clip(&path, 880..1280);
+    assert!(motion.fps() <= MAX_NATIVE_FPS);
+    let config = RetimeConfig::new(TargetLength::Scale(0.5), Method::default());
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.motion.num_frames(), 200);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    assert!(content.relaxed.iter().any(|r| r.contains("two excerpts")), "{content:?}");
+    let body = mosum_features::BodyFrame::detect(&motion, &Default::default()).unwrap();
+    let speed = |m: &Motion| {
+        mean_joint_speed(&JointPositions::compute(m), &body, m.frame_time_secs()).unwrap()
+    };
+    let ratio = speed(&result.motion) / speed(&motion);
+    assert!((ratio - 1.0).abs() <= 0.1, "speed {ratio}");
+    let windows: Vec<(usize, usize)> = distinctive_windows(&motion, &DistinctiveConfig::default())
+        .unwrap()
+        .iter()
+        .map(|w| (w.start_frame, w.end_frame))
+        .collect();
+    assert_eq!(whole_windows(content.plan.time_map().times(), &windows), windows.len());
+}

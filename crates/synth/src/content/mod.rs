@@ -267,20 +267,20 @@ impl SpeedRelax<'_> {
         Ok((plan, protected))
     }
 
-    /// Moves from (`plan`, `protected`) to the expansion that replays the common phrases in a
-    /// row ([`plan::phrase_repeats`]) with each of `tiers` protected (played once), by the
-    /// same rule as [`SpeedRelax::run`].
-    fn phrases(
+    /// Moves from (`plan`, `protected`) to the plan that `make` draws for the target with each
+    /// of `tiers` protected (another shape of plan: the common phrases replayed in a row, or two
+    /// excerpts), by the same rule as [`SpeedRelax::run`].
+    fn alternative(
         &self,
         mut plan: Plan,
         mut protected: Vec<ScoredRange>,
         tiers: [Vec<ScoredRange>; 2],
-        config: &PlanConfig,
+        make: impl Fn(&PlanInput<'_>, usize) -> Result<Plan, plan::PlanError>,
     ) -> Result<(Plan, Vec<ScoredRange>), RetimeError> {
         let whole = windows_played_whole(&plan, self.windows, self.input.motion.num_frames());
         for ranges in tiers {
             let input = PlanInput { protected: &ranges, ..self.input };
-            let tried = match plan::phrase_repeats(&input, self.target, config) {
+            let tried = match make(&input, self.target) {
                 Ok(tried) => tried,
                 Err(plan::PlanError::Infeasible { .. } | plan::PlanError::TooShort { .. }) => {
                     continue;
@@ -707,11 +707,38 @@ pub(crate) fn retime_content(
         let before = plan.played_speed;
         let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
         let tiers = [protected.clone(), protect::windows_only(&windows, frames)];
-        (plan, protected) = relaxed.phrases(plan, protected, tiers, &config.plan)?;
+        let phrases = |input: &PlanInput<'_>, target: usize| {
+            plan::phrase_repeats(input, target, &config.plan)
+        };
+        (plan, protected) = relaxed.alternative(plan, protected, tiers, phrases)?;
         if plan.played_speed != before {
             failures.push(format!(
                 "common phrases replayed in a row for speed: played speed {:.2} instead of \
                  {before:.2}",
+                plan.played_speed
+            ));
+        }
+    }
+    // A summary still off: two excerpts of the clip joined by one cut that hold the protected
+    // frames (then the distinctive windows only), chosen for speed (see `plan::two_excerpts`):
+    // the summary's speed balance finds only plans on the lower convex hull of cost against
+    // speed, a calm fill or a lively one. *Measured here* (0.5x, joint speed over the source's,
+    // before -> after): see the README's *Speed of content fits*.
+    if config.speed_goal > 0.0
+        && target < frames
+        && !large
+        && (plan.played_speed - 1.0).abs() > config.speed_goal
+    {
+        let before = plan.played_speed;
+        let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
+        let tiers = [protected.clone(), protect::windows_only(&windows, frames)];
+        let excerpts =
+            |input: &PlanInput<'_>, target: usize| plan::two_excerpts(input, target, &config.plan);
+        (plan, protected) = relaxed.alternative(plan, protected, tiers, excerpts)?;
+        if plan.played_speed != before {
+            failures.push(format!(
+                "two excerpts holding the distinctive windows for speed: played speed {:.2} \
+                 instead of {before:.2}",
                 plan.played_speed
             ));
         }

@@ -8,7 +8,8 @@
 //! minimizing the cut's cost against the median over the cuts weighed, plus
 //! [`SPEED_WEIGHT`] times how far the played mean joint speed lies from the clip's. Pieces are at
 //! least `min_run` long, a cut skips at least `min_run` frames. On long clips the frames are
-//! tried on a grid of [`GRID`] positions.
+//! tried on a grid of [`GRID`] positions. With protected frames, only the pairs that hold them
+//! all are tried (for content summaries whose plan plays off the clip's speed).
 
 use super::chain::{SPEED_WEIGHT, SpeedSums, median_cost};
 use super::summarize::Route;
@@ -17,14 +18,29 @@ use super::{Context, PlanError};
 /// Positions per frame index tried (a, b and c each step by `frames / GRID`, at least 1).
 const GRID: usize = 160;
 
-/// The route of `target` frames (`0 < target < context.num_frames`), or an error for a clip too
-/// short for pieces of `min_run`.
-pub(super) fn two_excerpts(context: &Context, target: usize) -> Result<Route, PlanError> {
+/// The route of `target` frames (`0 < target < context.num_frames`) whose excerpts hold every
+/// frame of `protected` (one flag per frame; empty: none), or an error for a clip too short
+/// for pieces of `min_run` or when no two excerpts of the target hold them.
+pub(super) fn two_excerpts(
+    context: &Context,
+    target: usize,
+    protected: &[bool],
+) -> Result<Route, PlanError> {
     let s = context.num_frames;
     let min_run = context.frames.min_run.max(1);
     if target == 0 || target >= s {
         return Err(PlanError::Infeasible { target, reason: "excerpts only shorten".into() });
     }
+    // held[f]: protected frames before f; an excerpt pair holds them all when its two
+    // counts add up to the whole.
+    let mut held = vec![0usize; s + 1];
+    for f in 0..s {
+        held[f + 1] = held[f] + usize::from(protected.get(f).copied().unwrap_or(false));
+    }
+    let within = |r: std::ops::Range<usize>| held[r.end] - held[r.start];
+    let holds = |first: std::ops::Range<usize>, second: std::ops::Range<usize>| {
+        within(first) + within(second) == held[s]
+    };
     let speeds = SpeedSums::new(&context.energy);
     let costs = &context.costs;
     let step = s.div_ceil(GRID).max(1);
@@ -41,6 +57,7 @@ pub(super) fn two_excerpts(context: &Context, target: usize) -> Result<Route, Pl
         .max(f64::from(costs.threshold()).max(1e-12));
     let speed_error = |played: f64| SPEED_WEIGHT * (speeds.ratio(played, target) - 1.0).abs();
     let single = (0..=s - target)
+        .filter(|&a| holds(a..a + target, 0..0))
         .map(|a| {
             (
                 speed_error(speeds.sum(a..a + target)),
@@ -49,6 +66,7 @@ pub(super) fn two_excerpts(context: &Context, target: usize) -> Result<Route, Pl
         })
         .min_by(|x, y| x.0.total_cmp(&y.0));
     let split = splits()
+        .filter(|&(a, b, c)| holds(a..b, c..c + target - (b - a)))
         .map(|(a, b, c)| {
             let d = c + target - (b - a);
             let played = speeds.sum(a..b) + speeds.sum(c..d);
@@ -60,5 +78,12 @@ pub(super) fn two_excerpts(context: &Context, target: usize) -> Result<Route, Pl
         (Some(x), Some(y)) => Some(if y.0 < x.0 { y } else { x }),
         (x, y) => x.or(y),
     };
-    best.map(|(_, route)| route).ok_or(PlanError::TooShort { frames: s, needed: min_run })
+    match best {
+        Some((_, route)) => Ok(route),
+        None if held[s] > 0 => Err(PlanError::Infeasible {
+            target,
+            reason: "no two excerpts of this length hold every protected frame".into(),
+        }),
+        None => Err(PlanError::TooShort { frames: s, needed: min_run }),
+    }
 }

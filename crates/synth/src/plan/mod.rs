@@ -517,18 +517,25 @@ pub fn phrase_repeats(
     finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
 }
 
-/// A summary of `input` (nothing protected, kept or dropped is honoured) to `target_frames`:
-/// one or two excerpts of the clip joined by one cut, chosen for the played speed (see the
-/// `excerpts` module); for the patch speed check, where the summary plan's speed balance
-/// cannot reach the clip's speed.
+/// A summary of `input` to `target_frames`: one or two excerpts of the clip joined by one
+/// cut, chosen for the played speed, that hold every protected and kept frame (see the
+/// `excerpts` module; `--drop` ranges are not supported, an error); for the patch speed check
+/// and content summaries, where the summary plan's speed balance cannot reach the clip's speed.
 pub fn two_excerpts(
     input: &PlanInput<'_>,
     target_frames: usize,
     config: &PlanConfig,
 ) -> Result<Plan, PlanError> {
     let context = checked_context(input, target_frames, config)?;
-    let protection = Protection::new(context.num_frames, &[], &[], &[])?;
-    let route = excerpts::two_excerpts(&context, target_frames)?;
+    if !input.drop.is_empty() {
+        return Err(PlanError::Infeasible {
+            target: target_frames,
+            reason: "excerpts do not drop ranges".into(),
+        });
+    }
+    let protection = Protection::new(context.num_frames, input.protected, input.keep, &[])?;
+    let mask = protection.protected_mask();
+    let route = excerpts::two_excerpts(&context, target_frames, &mask)?;
     finish(&context, protection, PlanKind::Summary, &route, 0, target_frames, config)
 }
 

@@ -731,6 +731,30 @@ fn two_excerpts_keep_a_short_clips_one_burst_in_proportion() {
     assert!(two_excerpts(&input, 600, &config).is_err());
 }
 
+/// Two excerpts with protected ranges hold every protected frame (the demo's unique figures),
+/// each played once at speed 1, at exact length; a target too short for them, or a `--drop`,
+/// is an error.
+#[test]
+fn two_excerpts_hold_the_protected_frames() {
+    let f = fixture();
+    let n = f.motion.num_frames();
+    let config = PlanConfig::default();
+    let unique = unique_frames(f);
+    let holding = PlanInput::bare(&f.motion, &f.body);
+    let holding = PlanInput { protected: &f.protected, ..holding };
+    let span = f.protected.last().unwrap().range.end - f.protected[0].range.start;
+    for target in [span + 60, (span + n) / 2] {
+        let p = two_excerpts(&holding, target, &config).unwrap();
+        assert_eq!(p.time_map().len(), target);
+        assert!(p.cuts.len() <= 1, "{:?}", p.cuts);
+        let shown = times_shown(&p, n);
+        assert!(unique.iter().all(|&u| shown[u] == 1), "{target}: {:?}", p.pieces);
+    }
+    assert!(two_excerpts(&holding, unique.len() / 2, &config).is_err());
+    let dropping = PlanInput { drop: &[0..10], ..holding };
+    assert!(two_excerpts(&dropping, span + 60, &config).is_err());
+}
+
 /// Phrase repeats play every frame of the clip the whole number of times the target holds it,
 /// or once more, each phrase (1-3 s) in a row, at the clip's speed and exact length; on the
 /// still-half clip too, whose free loops in the still half a plan by cut cost would take.
