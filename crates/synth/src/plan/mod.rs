@@ -504,14 +504,7 @@ pub fn phrase_repeats(
     target_frames: usize,
     config: &PlanConfig,
 ) -> Result<Plan, PlanError> {
-    let context = checked_context(input, target_frames, config)?;
-    if !input.drop.is_empty() {
-        return Err(PlanError::Infeasible {
-            target: target_frames,
-            reason: "phrase repeats do not drop ranges".into(),
-        });
-    }
-    let protection = Protection::new(context.num_frames, input.protected, input.keep, &[])?;
+    let (context, protection) = undropped(input, target_frames, config, "phrase repeats")?;
     let mask = protection.protected_mask();
     let route = phrases::phrases(&context, target_frames, config.weights.excursion, &mask)?;
     finish(&context, protection, PlanKind::Expansion, &route, 0, target_frames, config)
@@ -526,17 +519,29 @@ pub fn two_excerpts(
     target_frames: usize,
     config: &PlanConfig,
 ) -> Result<Plan, PlanError> {
+    let (context, protection) = undropped(input, target_frames, config, "excerpts")?;
+    let mask = protection.protected_mask();
+    let route = excerpts::two_excerpts(&context, target_frames, &mask)?;
+    finish(&context, protection, PlanKind::Summary, &route, 0, target_frames, config)
+}
+
+/// The context and protection (protected and kept ranges) of a plan shape that cannot drop
+/// ranges, `what`: an error when `input` has `--drop` ranges.
+fn undropped(
+    input: &PlanInput<'_>,
+    target_frames: usize,
+    config: &PlanConfig,
+    what: &str,
+) -> Result<(Context, Protection), PlanError> {
     let context = checked_context(input, target_frames, config)?;
     if !input.drop.is_empty() {
         return Err(PlanError::Infeasible {
             target: target_frames,
-            reason: "excerpts do not drop ranges".into(),
+            reason: format!("{what} do not drop ranges"),
         });
     }
     let protection = Protection::new(context.num_frames, input.protected, input.keep, &[])?;
-    let mask = protection.protected_mask();
-    let route = excerpts::two_excerpts(&context, target_frames, &mask)?;
-    finish(&context, protection, PlanKind::Summary, &route, 0, target_frames, config)
+    Ok((context, protection))
 }
 
 /// The context of a plan of `target_frames` frames, after checking the settings and the target.
