@@ -18,8 +18,7 @@ use mosum_motion::{Motion, MotionError};
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::{
-    CleanupConfig, CleanupError, CleanupReport, MotionKind, SourceStats, TranslationMode,
-    clean_up_keeping,
+    CleanupConfig, CleanupError, CleanupReport, SourceStats, TranslationMode, clean_up_keeping,
 };
 use crate::content::{
     ContentConfig, ContentReport, PolishConfig, polished_plan, rendered_plan, retime_content,
@@ -985,10 +984,9 @@ const TURNED_CANDIDATES: usize = 3;
 /// For an expansion of an in-place clip whose candidates all play too slowly: the
 /// [`TURNED_CANDIDATES`] nearest the source's speed finished again, turning round where their
 /// root would leave the source's range, and added to `candidates` and `results` (those that
-/// turned). A clip that steps forward as it moves (a
-/// kata) but comes back too little to count as locomotion replays its travel in an
-/// expansion, and the in-place control squeezes that travel out of every frame, which slows
-/// the whole body down. *Measured here* (`mosum eval`, 2x by the patch method, joint speed
+/// turned). A clip that steps forward as it moves (a kata) but comes back too little to count
+/// as locomotion replays its travel in an expansion, and the in-place control squeezes that
+/// travel out of every frame, which slows the whole body down. *Measured here* (`mosum eval`, 2x by the patch method, joint speed
 /// over the source's): seconds 5-10 of cmu/cmu_martial_04 0.85 -> 0.96, every candidate before
 /// it between 0.53 and 0.85; as the default for every in-place expansion it also turned dances
 /// that kept their speed without it (cmu/002_05 at 2x faced away for most of the result).
@@ -1000,11 +998,7 @@ fn turned_round(
     results: &mut Vec<(Synthesized, Finished)>,
 ) -> Result<(), RetimeError> {
     let cleanup = &post.config.cleanup;
-    let in_place = match cleanup.translation {
-        TranslationMode::Auto => post.stats.kind == MotionKind::InPlace,
-        TranslationMode::InPlace => true,
-        TranslationMode::Locomotion | TranslationMode::Off => false,
-    };
+    let in_place = cleanup.translation.resolved(post.stats.kind) == TranslationMode::InPlace;
     let chosen = &candidates[speed_check::choose(candidates)];
     if !in_place
         || cleanup.turn_in_place

@@ -31,14 +31,26 @@ fn whole_windows(times: &[f64], windows: &[(usize, usize)]) -> usize {
         .count()
 }
 
-/// The distinctive 1 s windows of `motion` resampled to the synthesis rate, (start, end) frames.
-fn windows_at_synthesis_rate(motion: &Motion) -> Vec<(usize, usize)> {
-    let internal = resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).unwrap();
-    distinctive_windows(&internal, &DistinctiveConfig::default())
+/// The distinctive 1 s windows of `motion`, (start, end) frames.
+fn window_ranges(motion: &Motion) -> Vec<(usize, usize)> {
+    distinctive_windows(motion, &DistinctiveConfig::default())
         .unwrap()
         .iter()
         .map(|w| (w.start_frame, w.end_frame))
         .collect()
+}
+
+/// The distinctive 1 s windows of `motion` resampled to the synthesis rate, (start, end) frames.
+fn windows_at_synthesis_rate(motion: &Motion) -> Vec<(usize, usize)> {
+    window_ranges(&resample_to_frame_time(motion, 1.0 / SYNTHESIS_FPS).unwrap())
+}
+
+/// Every distinctive window of `motion` (synthesized at its own rate) plays whole in the plan
+/// of `content`.
+fn assert_every_window_whole(motion: &Motion, content: &mosum_synth::content::ContentReport) {
+    assert!(motion.fps() <= MAX_NATIVE_FPS, "synthesized at its own rate");
+    let windows = window_ranges(motion);
+    assert_eq!(whole_windows(content.plan.time_map().times(), &windows), windows.len());
 }
 
 #[test]
@@ -363,15 +375,7 @@ fn a_rendered_content_plan_replays_its_protected_steps_exactly() {
     assert_eq!(chosen.name, rendered.name);
     assert!((chosen.speed_ratio - 1.0).abs() <= 0.1, "{chosen:?}");
     // Synthesized at its own 24 fps: the windows of the clip itself, every one whole.
-    assert!(motion.fps() <= MAX_NATIVE_FPS);
-    let windows: Vec<(usize, usize)> = distinctive_windows(&motion, &DistinctiveConfig::default())
-        .unwrap()
-        .iter()
-        .map(|w| (w.start_frame, w.end_frame))
-        .collect();
-    let content = result.content.expect("a content-aware plan");
-    let whole = whole_windows(content.plan.time_map().times(), &windows);
-    assert_eq!(whole, windows.len());
+    assert_every_window_whole(&motion, &result.content.expect("a content-aware plan"));
 }
 
 /// Seconds 22-32 of formats/A_test (40 fps) at 0.5x: its distinctive windows fill the last
@@ -396,10 +400,5 @@ fn a_content_summary_that_plays_off_tries_two_excerpts_holding_its_windows() {
     };
     let ratio = speed(&result.motion) / speed(&motion);
     assert!((ratio - 1.0).abs() <= 0.1, "speed {ratio}");
-    let windows: Vec<(usize, usize)> = distinctive_windows(&motion, &DistinctiveConfig::default())
-        .unwrap()
-        .iter()
-        .map(|w| (w.start_frame, w.end_frame))
-        .collect();
-    assert_eq!(whole_windows(content.plan.time_map().times(), &windows), windows.len());
+    assert_every_window_whole(&motion, &content);
 }

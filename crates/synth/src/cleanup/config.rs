@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::CleanupError;
+use super::stats::MotionKind;
 
 /// How the root's planar path is controlled.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -19,6 +20,18 @@ pub enum TranslationMode {
     Locomotion,
     /// Leave the root path as it is.
     Off,
+}
+
+impl TranslationMode {
+    /// The mode applied to a source of `kind`: [`TranslationMode::Auto`] resolved to
+    /// `InPlace` or `Locomotion`, any other mode as it is.
+    pub fn resolved(self, kind: MotionKind) -> TranslationMode {
+        match (self, kind) {
+            (TranslationMode::Auto, MotionKind::InPlace) => TranslationMode::InPlace,
+            (TranslationMode::Auto, MotionKind::Locomotion) => TranslationMode::Locomotion,
+            (mode, _) => mode,
+        }
+    }
 }
 
 /// Longest ease, frames: [`CleanupConfig::ease_frames`] saturates here.

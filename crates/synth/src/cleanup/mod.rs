@@ -216,13 +216,7 @@ pub fn clean_up_keeping(
     } else {
         0
     };
-    let translation = match config.translation {
-        TranslationMode::Auto => match source.kind {
-            MotionKind::InPlace => TranslationMode::InPlace,
-            MotionKind::Locomotion => TranslationMode::Locomotion,
-        },
-        mode => mode,
-    };
+    let translation = config.translation.resolved(source.kind);
     // Frames that a turn rotates progressively are no longer copies: their feet get pinned.
     let mut kept = keep.to_vec();
     let duration = result.num_frames() as f64 * result.frame_time_secs();

@@ -696,49 +696,32 @@ pub(crate) fn retime_content(
             ));
         }
     }
-    // An expansion whose every loop lies in calm (or lively) common material still plays
-    // slower (or faster) than the source: its common phrases replayed in a row, each alike,
-    // with the protected ones played once (see `plan::phrase_repeats`). *Measured here*, 2x:
-    // see the README's *Speed of content fits*.
+    // A plan still off after the relax tries another shape, first with its protection, then
+    // with the distinctive windows only. An expansion whose every loop lies in calm (or lively)
+    // common material replays its common phrases in a row, each alike, the protected ones once
+    // (`plan::phrase_repeats`); a summary tries two excerpts joined by one cut that hold the
+    // protected frames (`plan::two_excerpts`: the summary's speed balance finds only plans on
+    // the lower convex hull of cost against speed, a calm fill or a lively one). *Measured
+    // here*: see the README's *Speed of content fits*.
     if config.speed_goal > 0.0
-        && target > frames
-        && (plan.played_speed - 1.0).abs() > config.speed_goal
-    {
-        let before = plan.played_speed;
-        let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
-        let tiers = [protected.clone(), protect::windows_only(&windows, frames)];
-        let phrases = |input: &PlanInput<'_>, target: usize| {
-            plan::phrase_repeats(input, target, &config.plan)
-        };
-        (plan, protected) = relaxed.alternative(plan, protected, tiers, phrases)?;
-        if plan.played_speed != before {
-            failures.push(format!(
-                "common phrases replayed in a row for speed: played speed {:.2} instead of \
-                 {before:.2}",
-                plan.played_speed
-            ));
-        }
-    }
-    // A summary still off: two excerpts of the clip joined by one cut that hold the protected
-    // frames (then the distinctive windows only), chosen for speed (see `plan::two_excerpts`):
-    // the summary's speed balance finds only plans on the lower convex hull of cost against
-    // speed, a calm fill or a lively one. *Measured here* (0.5x, joint speed over the source's,
-    // before -> after): see the README's *Speed of content fits*.
-    if config.speed_goal > 0.0
-        && target < frames
+        && target != frames
         && !large
         && (plan.played_speed - 1.0).abs() > config.speed_goal
     {
+        type Shape = fn(&PlanInput<'_>, usize, &PlanConfig) -> Result<Plan, plan::PlanError>;
+        let (shape, what): (Shape, &str) = if target > frames {
+            (plan::phrase_repeats, "common phrases replayed in a row")
+        } else {
+            (plan::two_excerpts, "two excerpts holding the distinctive windows")
+        };
         let before = plan.played_speed;
         let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
         let tiers = [protected.clone(), protect::windows_only(&windows, frames)];
-        let excerpts =
-            |input: &PlanInput<'_>, target: usize| plan::two_excerpts(input, target, &config.plan);
-        (plan, protected) = relaxed.alternative(plan, protected, tiers, excerpts)?;
+        let make = |input: &PlanInput<'_>, target: usize| shape(input, target, &config.plan);
+        (plan, protected) = relaxed.alternative(plan, protected, tiers, make)?;
         if plan.played_speed != before {
             failures.push(format!(
-                "two excerpts holding the distinctive windows for speed: played speed {:.2} \
-                 instead of {before:.2}",
+                "{what} for speed: played speed {:.2} instead of {before:.2}",
                 plan.played_speed
             ));
         }
