@@ -104,32 +104,27 @@ fn cell(value: Option<f64>) -> String {
     value.map_or_else(|| "-".into(), |v| format!("{v:.2}"))
 }
 
-/// What a 0.5x summary that keeps every distinctive window whole can play at, as words: the
-/// windows' frames (at the metrics' rate, 30 fps above 40) against the target, and the mean
-/// joint speed (over the clip's, frame-to-frame steps averaged over the joints) of the windows
-/// filled with the calmest or the liveliest of the other frames: when 1 lies outside that
-/// range (or the windows alone exceed the target), the miss is structural. About: the plan
-/// also needs cut points and blends.
-fn summary_bound(clip: &Path) -> String {
-    let Ok(bytes) = std::fs::read(clip) else { return String::new() };
-    let Ok(parsed) = mosum_bvh::parse(&bytes, &Default::default()) else { return String::new() };
-    let Ok(motion) = parsed.file.to_motion() else { return String::new() };
+/// Per-frame joint speeds, the frames inside distinctive windows, the windows (frames) and the
+/// rate (frames per second) they are at.
+type Profile = (Vec<f64>, Vec<bool>, Vec<std::ops::Range<usize>>, f64);
+
+/// A clip's frame-to-frame joint speeds (world units per frame, averaged over the joints) and
+/// which frames its distinctive windows cover, at the metrics' rate (30 fps above 40), with
+/// the windows as frame ranges; `None` where the clip does not load.
+fn profile(clip: &Path) -> Option<Profile> {
+    let bytes = std::fs::read(clip).ok()?;
+    let motion = mosum_bvh::parse(&bytes, &Default::default()).ok()?.file.to_motion().ok()?;
     let metrics = mosum_metrics::MetricsConfig::default();
     let rate = metrics.rate_for(motion.fps());
     let motion = if rate < motion.fps() {
-        match mosum_motion::resample::resample_to_frame_time(&motion, 1.0 / rate) {
-            Ok(resampled) => resampled,
-            Err(_) => return String::new(),
-        }
+        mosum_motion::resample::resample_to_frame_time(&motion, 1.0 / rate).ok()?
     } else {
         motion
     };
-    let Ok(windows) = mosum_analysis::distinctive_windows(&motion, &metrics.distinctive()) else {
-        return String::new();
-    };
+    let windows = mosum_analysis::distinctive_windows(&motion, &metrics.distinctive()).ok()?;
     let n = motion.num_frames();
     if n < 2 {
-        return String::new();
+        return None;
     }
     let world = mosum_motion::world_positions_all(&motion);
     let joints = motion.num_joints().max(1);
@@ -140,11 +135,24 @@ fn summary_bound(clip: &Path) -> String {
             (0..joints).map(step).sum::<f64>() / joints as f64
         })
         .collect();
-    let mean = speed.iter().sum::<f64>() / n as f64;
+    let ranges: Vec<_> = windows.iter().map(|w| w.start_frame.min(n)..w.end_frame.min(n)).collect();
     let mut in_window = vec![false; n];
-    for w in &windows {
-        in_window[w.start_frame.min(n)..w.end_frame.min(n)].fill(true);
+    for w in &ranges {
+        in_window[w.clone()].fill(true);
     }
+    Some((speed, in_window, ranges, motion.fps()))
+}
+
+/// What a 0.5x summary that keeps every distinctive window whole can play at, as words: the
+/// windows' frames (at the metrics' rate, 30 fps above 40) against the target, and the mean
+/// joint speed (over the clip's, frame-to-frame steps averaged over the joints) of the windows
+/// filled with the calmest or the liveliest of the other frames: when 1 lies outside that
+/// range (or the windows alone exceed the target), the miss is structural. About: the plan
+/// also needs cut points and blends.
+fn summary_bound(clip: &Path) -> String {
+    let Some((speed, in_window, _, _)) = profile(clip) else { return String::new() };
+    let n = speed.len();
+    let mean = speed.iter().sum::<f64>() / n as f64;
     let kept: f64 = (0..n).filter(|&f| in_window[f]).map(|f| speed[f]).sum();
     let count = in_window.iter().filter(|&&w| w).count();
     let target = n / 2;
@@ -161,6 +169,67 @@ fn summary_bound(clip: &Path) -> String {
     format!(
         " ({verdict}: windows {count} of {target} frames, speed with the calmest to the \
          liveliest fill {calm:.2}-{lively:.2})"
+    )
+}
+
+/// Shortest replayed stretch the bound of [`expansion_bound`] counts, seconds (the plan's
+/// default `min_run_secs`).
+const SHORTEST_LOOP_SECS: f64 = 0.5;
+
+/// What a 2x expansion that plays the clip once and fills the other half by replaying one
+/// stretch of at least [`SHORTEST_LOOP_SECS`] can play at, as words: the speed range (over the
+/// clip's) with the calmest to the liveliest such stretch, first among stretches outside the
+/// distinctive windows, then among stretches that hold no window whole (which replays parts
+/// of windows but no window). When 1 lies outside a range, the miss is structural for that
+/// rule.
+fn expansion_bound(clip: &Path) -> String {
+    let Some((speed, in_window, windows, fps)) = profile(clip) else { return String::new() };
+    let n = speed.len();
+    let mean = speed.iter().sum::<f64>() / n as f64;
+    let shortest = ((SHORTEST_LOOP_SECS * fps).round() as usize).max(2);
+    let prefix: Vec<f64> = std::iter::once(0.0)
+        .chain(speed.iter().scan(0.0, |sum, s| {
+            *sum += s;
+            Some(*sum)
+        }))
+        .collect();
+    // The calmest and liveliest mean over stretches a..b, b in a + shortest..=last(a).
+    let range_with = |last: &dyn Fn(usize) -> usize| -> Option<(f64, f64)> {
+        let mut found: Option<(f64, f64)> = None;
+        for a in 0..n {
+            for b in a + shortest..=last(a).min(n) {
+                let m = (prefix[b] - prefix[a]) / (b - a) as f64;
+                found = Some(found.map_or((m, m), |(lo, hi)| (lo.min(m), hi.max(m))));
+            }
+        }
+        found
+    };
+    // Outside the windows: up to the next window frame.
+    let mut next_window = vec![n; n + 1];
+    for f in (0..n).rev() {
+        next_window[f] = if in_window[f] { f } else { next_window[f + 1] };
+    }
+    let outside = range_with(&|a| next_window[a]);
+    // No window whole: before the end of every window that starts at a or later.
+    let partial = range_with(&|a| {
+        windows.iter().filter(|w| w.start >= a).map(|w| w.end - 1).min().unwrap_or(n)
+    });
+    let words = |rule: &str, found: Option<(f64, f64)>| match found {
+        None => format!("{rule}: no stretch"),
+        Some((lo, hi)) => {
+            let ratio = |m: f64| (1.0 + m / mean) / 2.0;
+            let (lo, hi) = (ratio(lo), ratio(hi));
+            let verdict = if (lo..=hi).contains(&1.0) { "reachable" } else { "structural" };
+            format!("{rule} {verdict} {lo:.2}-{hi:.2}")
+        }
+    };
+    if mean <= 0.0 {
+        return String::new();
+    }
+    format!(
+        " (one replayed stretch: {}; {})",
+        words("outside the windows", outside),
+        words("no window whole", partial)
     )
 }
 
@@ -268,8 +337,12 @@ fn main() {
                             let mut line =
                                 format!("{name} {method} {scale}x: {}", misses.join(", "));
                             let speed_missed = misses.iter().any(|m| m.starts_with("speed"));
-                            if method == "content" && scale == "0.5" && speed_missed {
-                                line += &summary_bound(path);
+                            if method == "content" && speed_missed {
+                                line += &if scale == "0.5" {
+                                    summary_bound(path)
+                                } else {
+                                    expansion_bound(path)
+                                };
                             }
                             missed.push(line);
                         }
@@ -279,10 +352,8 @@ fn main() {
             }
         }
     }
-    if short {
-        println!("\nissue 3 bounds missed by {} of {results} results:", missed.len());
-        for line in &missed {
-            println!("- {line}");
-        }
+    println!("\nissue 3 bounds missed by {} of {results} results:", missed.len());
+    for line in &missed {
+        println!("- {line}");
     }
 }

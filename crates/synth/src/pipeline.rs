@@ -21,7 +21,8 @@ use crate::cleanup::{
     CleanupConfig, CleanupError, CleanupReport, SourceStats, TranslationMode, clean_up_keeping,
 };
 use crate::content::{
-    ContentConfig, ContentReport, PolishConfig, polished_plan, rendered_plan, retime_content,
+    ContentConfig, ContentReport, OtherPlan, PolishConfig, polished_plan, rendered_plan,
+    retime_content,
 };
 use crate::detail;
 use crate::matrix::MatrixRef;
@@ -401,6 +402,7 @@ fn synthesize(
                 progress,
             ) {
                 Ok(result) => {
+                    let others = result.other_plans;
                     let first = Synthesized {
                         motion: result.motion,
                         contacts: result.contacts,
@@ -412,7 +414,7 @@ fn synthesize(
                     };
                     watch.lap("synthesize");
                     let (kept, finished) =
-                        content_checked(first, &post, content_config, &mut watch)?;
+                        content_checked(first, others, &post, content_config, &mut watch)?;
                     checked = Some(finished);
                     kept
                 }
@@ -824,10 +826,13 @@ fn keep_chosen(
 /// 11-22 of formats/A_test at 2x: planned 1.02, polished and cleaned up 0.83). When `first`
 /// plays more than [`ContentConfig::speed_goal`] off the input's speed, its plan rendered in
 /// pose space instead of polished (the same source frames, every distinctive window as
-/// whole) is finished too, and the nearer candidate kept as the patch check keeps one; not
-/// for clips whose plan table exceeds [`SPEED_PLAN_MAX_CELLS`].
+/// whole) is finished too, and so is each of `others` (plans drawn for speed whose seams move
+/// the played speed too much for their estimate to be trusted), polished as `first` was; the
+/// nearest candidate is kept as the patch check keeps one. Not for clips whose plan table
+/// exceeds [`SPEED_PLAN_MAX_CELLS`].
 fn content_checked(
     first: Synthesized,
+    others: Vec<OtherPlan>,
     post: &Post<'_>,
     content_config: &ContentConfig,
     watch: &mut Stopwatch,
@@ -850,11 +855,38 @@ fn content_checked(
     if !speed_check::within(&candidates[0], tolerance) {
         let (motion, contacts) = rendered_plan(post.internal, post.features, &report.plan)?;
         let mut rendered = Synthesized::of_plan(motion, contacts, &report.plan, None);
-        rendered.content = Some(ContentReport { polish: None, ..report });
+        rendered.content = Some(ContentReport { polish: None, ..report.clone() });
         let finished = post.finish(&rendered, None)?;
         let name = speed_check::CONTENT_RENDERED_NAME;
         candidates.push(meter.measure(name, &finished.output, &finished.cleanup));
         results.push((rendered, finished));
+        for other in others {
+            let (matrix, stats) = polished_plan(
+                post.features,
+                &other.plan,
+                &other.protected,
+                &content_config.polish,
+            )?;
+            let mut polished = Synthesized::of_plan(
+                decode(&matrix)?,
+                decode_contacts(&matrix),
+                &other.plan,
+                Some(stats.clone()),
+            );
+            let mut relaxed = report.relaxed.clone();
+            relaxed.push(other.relaxed.clone());
+            let overlap = other.relaxed.clone();
+            polished.content = Some(ContentReport {
+                plan: other.plan,
+                relaxed,
+                polish: Some(stats),
+                ..report.clone()
+            });
+            let finished = post.finish(&polished, None)?;
+            let name = format!("{} ({overlap})", speed_check::CONTENT_OVERLAP_NAME);
+            candidates.push(meter.measure(&name, &finished.output, &finished.cleanup));
+            results.push((polished, finished));
+        }
         watch.lap("speed check");
     }
     Ok(keep_chosen(candidates, results))

@@ -160,6 +160,10 @@ pub(crate) const TURNED_SUFFIX: &str = ", turned round at the edge of the range"
 /// content method's one alternative.
 pub(crate) const CONTENT_RENDERED_NAME: &str = "the plan rendered in pose space, not polished";
 
+/// The report's name of a content expansion whose loops run into the edges of the distinctive
+/// windows (`PlanConfig::loop_overlap_secs`), polished; the reason follows in brackets.
+pub(crate) const CONTENT_OVERLAP_NAME: &str = "a plan looping into the distinctive windows' edges";
+
 /// The report's names of two excerpts of the clip joined by one cut
 /// ([`crate::plan::two_excerpts`], chosen for speed), also tried for summaries.
 pub(crate) const EXCERPT_NAMES: [&str; 2] = [

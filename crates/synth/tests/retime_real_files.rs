@@ -378,6 +378,26 @@ fn a_rendered_content_plan_replays_its_protected_steps_exactly() {
     assert_every_window_whole(&motion, &result.content.expect("a content-aware plan"));
 }
 
+/// cmu_05_20_daz at 2x: its distinctive windows hold the lively figures, the common material
+/// between them is calm, and every plan whose loops lie in common material played at 0.62-0.64
+/// of the source's speed (measured here). Loops that run up to half a window into the windows'
+/// spans (no window replayed whole) finish at 0.76 and are kept, every window still whole.
+#[test]
+fn a_content_expansion_may_loop_into_the_edges_of_its_windows() {
+    let test = "a_content_expansion_may_loop_into_the_edges_of_its_windows";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_05_20_daz.bvh") else { return };
+    let motion = load(&path);
+    let result = content_at_2x(&motion);
+    let check = result.speed_check.expect("the content result's speed was measured");
+    eprintln!("{}", serde_json::to_string(&check).unwrap());
+    let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
+    assert!(chosen.name.contains("distinctive windows' edges"), "{check:?}");
+    assert!(chosen.speed_ratio > first.speed_ratio + 0.1, "{check:?}");
+    let content = result.content.expect("a content-aware plan");
+    assert!(content.relaxed.iter().any(|r| r.contains("edges of the distinctive")), "{content:?}");
+    assert_windows_whole(&motion, &content);
+}
+
 /// Seconds 22-32 of formats/A_test (40 fps) at 0.5x: its distinctive windows fill the last
 /// 3.75 s, the calm middle or the lively opening fill the rest, and the summary's speed
 /// balance finds only those two (measured here: 1.24 of the source's speed, the windows

@@ -141,6 +141,19 @@ pub(crate) struct ContentResult {
     pub(crate) contacts: Contacts,
     pub(crate) time_map: TimeMap,
     pub(crate) report: ContentReport,
+    /// Plans drawn for speed but not adopted, for the speed check to finish and measure.
+    pub(crate) other_plans: Vec<OtherPlan>,
+}
+
+/// A plan that the content method drew for speed but whose played speed it cannot estimate
+/// well enough to adopt it (see [`LOOP_OVERLAP_SHARES`]).
+pub(crate) struct OtherPlan {
+    /// The plan, in frames of the synthesis rate.
+    pub(crate) plan: Plan,
+    /// Its protected ranges (the polish leaves them alone).
+    pub(crate) protected: Vec<ScoredRange>,
+    /// What it gave up, for the report's `relaxed` list when it is kept.
+    pub(crate) relaxed: String,
 }
 
 /// Shares of the summary's length that the subsets of the distinctive windows may fill, when
@@ -170,6 +183,15 @@ const SPEED_RANK_MARGIN: f64 = 0.1;
 /// test data moved by more than 0.03. Where the distinctive windows themselves cover half the
 /// clip (ballet: 554 of 1,057 frames) nothing is left to give up.
 pub const SPEED_GOAL: f64 = 0.05;
+
+/// How far, as shares of the distinctive window length, an expansion's loops may run into the
+/// distinctive windows' spans when no loop in common material keeps the speed (see
+/// [`PlanConfig::loop_overlap_secs`]): below 1, so no window replays whole, and at most half,
+/// so that a replayed edge stays far from a near-copy of a window. *Measured here* (`mosum
+/// eval`, 2x, joint speed over the source's): ballet 0.86 -> 1.04 (a quarter; half played
+/// 1.11), cmu_05_20_daz 0.63 -> 0.77 (half), windows intact and played once, coverage 1.00;
+/// at three quarters a window of ballet played three times.
+const LOOP_OVERLAP_SHARES: [f64; 2] = [0.25, 0.5];
 
 /// Least improvement of the played speed (distance from 1) for which a plan with less
 /// protection replaces one with more.
@@ -655,6 +677,7 @@ pub(crate) fn retime_content(
         }
     }
     let mut failures = reasons;
+    let mut other_plans = Vec::new();
     let Some((mut plan, mut protected, _)) = best else {
         return Err(RetimeError::NoPlan(failures.join("; ")));
     };
@@ -694,6 +717,46 @@ pub(crate) fn retime_content(
                  instead of {before:.2}",
                 plan.played_speed
             ));
+        }
+        // An expansion still off may loop into the edges of the distinctive windows' spans
+        // (`PlanConfig::loop_overlap_secs`), where a figure's lead-in or follow-through is often
+        // livelier than the common material between figures; no window replays whole, and no
+        // loop is shorter than a window (a window that holds a whole loop plays in no pass). The
+        // seams' blends move the played speed by up to 0.15 either way here, so these plans are
+        // not adopted by their estimate: the speed check finishes and measures them.
+        if target > frames && (plan.played_speed - 1.0).abs() > config.speed_goal {
+            let tier = protect::windows_only(&windows, frames);
+            let whole = windows_played_whole(&plan, &windows, frames);
+            let tried = LOOP_OVERLAP_SHARES.iter().flat_map(|share| {
+                configs.iter().map(move |c| PlanConfig {
+                    loop_overlap_secs: share * config.distinctive.window_secs,
+                    min_run_secs: c.min_run_secs.max(config.distinctive.window_secs),
+                    ..(*c).clone()
+                })
+            });
+            for overlapping in tried {
+                let input = PlanInput { protected: &tier, ..input };
+                let other = match plan::plan(&input, target, &overlapping) {
+                    Ok(other) => other,
+                    Err(
+                        plan::PlanError::Infeasible { .. }
+                        | plan::PlanError::TooShort { .. }
+                        | plan::PlanError::TooLarge { .. },
+                    ) => continue,
+                    Err(error) => return Err(error.into()),
+                };
+                let times = other.time_map();
+                let known = other_plans.iter().any(|o: &OtherPlan| o.plan.time_map() == times);
+                if !known && relaxed.improves(&plan, &other, whole) {
+                    let reason = format!(
+                        "loops into the edges of the distinctive windows (up to {:.2} s): \
+                         played speed {:.2} instead of {:.2}",
+                        overlapping.loop_overlap_secs, other.played_speed, plan.played_speed
+                    );
+                    let protected = tier.clone();
+                    other_plans.push(OtherPlan { plan: other, protected, relaxed: reason });
+                }
+            }
         }
     }
     // A plan still off after the relax tries another shape, first with its protection, then
@@ -762,5 +825,5 @@ pub(crate) fn retime_content(
         plan,
         polish,
     };
-    Ok(ContentResult { motion: result, contacts, time_map: times, report })
+    Ok(ContentResult { motion: result, contacts, time_map: times, report, other_plans })
 }

@@ -69,6 +69,12 @@ pub struct PlanConfig {
     /// Expansions: how often one loop may be replayed. Raised automatically (and reported) when
     /// the target cannot be reached otherwise, e.g. for 10x.
     pub max_replays: usize,
+    /// Expansions: how far a loop may run into a protected segment from either of its ends,
+    /// seconds (0: loops lie in common material only). The segment's edge replays, never the
+    /// segment whole: at most `loop_overlap_secs` of it and never all but its middle frame. For
+    /// protected distinctive windows of w seconds, any overlap below w replays no window whole
+    /// (a loop holds less than w seconds of the merged windows it touches).
+    pub loop_overlap_secs: f64,
     /// Shortest blend across a seam, seconds.
     pub blend_min_secs: f64,
     /// Longest blend across a seam, seconds.
@@ -107,6 +113,7 @@ impl Default for PlanConfig {
             min_run_secs: 0.5,
             max_speed_slack: 0.05,
             max_replays: 2,
+            loop_overlap_secs: 0.0,
             blend_min_secs: 1.0 / 3.0,
             blend_max_secs: 1.0,
             blend_mismatch_per_sec: 0.12,
@@ -145,8 +152,9 @@ impl PlanConfig {
                 return Err(bad(field, format!("must be positive, got {value}")));
             }
         }
-        let non_negative: [(&'static str, f64); 12] = [
+        let non_negative: [(&'static str, f64); 13] = [
             ("speed_tolerance", self.speed_tolerance),
+            ("loop_overlap_secs", self.loop_overlap_secs),
             ("drift_correction_secs", self.drift_correction_secs),
             ("in_place_range", self.in_place_range),
             ("weights.transition", w.transition),
@@ -200,6 +208,7 @@ impl PlanConfig {
             min_run: frames(self.min_run_secs).max(2),
             blend_min,
             blend_max: frames(self.blend_max_secs).max(blend_min),
+            loop_overlap: (self.loop_overlap_secs * fps).round() as usize,
         }
     }
 }
@@ -215,6 +224,8 @@ pub(crate) struct FrameSettings {
     pub(crate) blend_min: usize,
     /// Longest blend.
     pub(crate) blend_max: usize,
+    /// How far a loop may run into a protected segment (0 allowed).
+    pub(crate) loop_overlap: usize,
 }
 
 fn bad(field: &'static str, reason: String) -> PlanConfigError {

@@ -3,7 +3,8 @@
 //! in order and each chosen loop replays where it occurs.
 //!
 //! Loop selection: candidate loops `i..j` (play up to j - 1, jump back to i) lie entirely in
-//! common, playable material and last at least `min_run` frames. A disjoint set is chosen by
+//! common, playable material (or run at most `loop_overlap_secs` into a protected segment's
+//! end, see [`loop_blocked`]) and last at least `min_run` frames. A disjoint set is chosen by
 //! weighted interval scheduling (largest total `len / (1 + cost)`), so every replayed region is
 //! replayed by one loop and the loops cover as much common material as possible. How often each plays is a bounded
 //! knapsack over the extra frames e: loop l played m <= cap times adds m * len_l frames at cost
@@ -16,7 +17,7 @@ use std::ops::Range;
 
 use super::balance;
 use super::config::PlanConfig;
-use super::segments::Protection;
+use super::segments::{Protection, SegmentFate};
 use super::summarize::Route;
 use super::{Context, PlanError};
 use crate::runs::runs_where;
@@ -48,8 +49,8 @@ pub(crate) fn expand(
     let low = ((common as f64 * (1.0 - slack)).ceil() as usize).saturating_sub(base_common);
     let high = ((common as f64 * (1.0 + slack)).floor() as usize).saturating_sub(base_common);
     let wanted = common - base_common;
-    let loops =
-        if high > 0 { choose_loops(context, &protected, forbidden, config) } else { vec![] };
+    let blocked = loop_blocked(protection, context.frames.loop_overlap);
+    let loops = if high > 0 { choose_loops(context, &blocked, forbidden, config) } else { vec![] };
     if low > 0 && loops.is_empty() {
         return Err(PlanError::Infeasible {
             target,
@@ -128,7 +129,19 @@ pub(crate) fn expand(
     Ok((route(forbidden, &loops, &counts), cap))
 }
 
-/// Disjoint loops, cheapest first.
+/// Frames that no loop may hold; shape (num_frames,): the kept protected segments, less up to
+/// `overlap` frames at each end, but never the middle frame (so a loop, which cannot jump over
+/// a blocked frame, never holds a segment whole, nor more than `overlap` frames of one).
+fn loop_blocked(protection: &Protection, overlap: usize) -> Vec<bool> {
+    let mut blocked = vec![false; protection.user_drop.len()];
+    for s in protection.segments.iter().filter(|s| s.fate == SegmentFate::Kept) {
+        let edge = overlap.min(s.range.len().saturating_sub(1) / 2);
+        blocked[s.range.start + edge..s.range.end - edge].fill(true);
+    }
+    blocked
+}
+
+/// Disjoint loops, cheapest first; `protected` marks the frames they may not hold.
 fn choose_loops(
     context: &Context,
     protected: &[bool],
@@ -318,7 +331,18 @@ fn route(forbidden: &[bool], loops: &[Loop], counts: &[usize]) -> Route {
 mod tests {
     use super::*;
     use crate::plan::tests::fixture;
-    use crate::plan::{PlanConfig, PlanInput};
+    use crate::plan::{PlanConfig, PlanInput, ScoredRange};
+
+    #[test]
+    fn loop_blocked_frees_the_edges_and_keeps_the_middle() {
+        let protected =
+            [ScoredRange { range: 10..30, score: 1.0 }, ScoredRange { range: 40..43, score: 1.0 }];
+        let protection = Protection::new(50, &protected, &[], &[]).unwrap();
+        let blocked = loop_blocked(&protection, 5);
+        let frames: Vec<usize> = (0..50).filter(|&f| blocked[f]).collect();
+        assert_eq!(frames, [(15..25).collect::<Vec<_>>(), vec![41]].concat());
+        assert_eq!(loop_blocked(&protection, 0), protection.protected_mask());
+    }
 
     #[test]
     fn cheapest_loop_is_the_least_cost_pair_of_at_least_a_second() {

@@ -130,6 +130,34 @@ fn expansion_to_250_percent_plays_unique_figures_once_and_repeats_only_common() 
 }
 
 #[test]
+fn loops_into_protected_edges_replay_only_the_edges() {
+    let f = fixture();
+    let overlap_secs = 0.5;
+    let config = PlanConfig { loop_overlap_secs: overlap_secs, ..PlanConfig::default() };
+    let edge = (overlap_secs * f.motion.fps()).round() as usize;
+    let p = plan(&input(f, &[], &[]), 2850, &config).unwrap();
+    assert_eq!(p.time_map().len(), 2850);
+    let counts = times_shown(&p, f.motion.num_frames());
+    assert!(counts.iter().all(|&c| c >= 1));
+    let mut edges_replayed = 0;
+    for segment in &f.protected {
+        let range = segment.range.clone();
+        let middle = range.start + range.len() / 2;
+        assert_eq!(counts[middle], 1, "{range:?}: its middle frame replays");
+        for frame in range.clone().filter(|&i| counts[i] > 1) {
+            let near_edge = frame < range.start + edge || frame >= range.end - edge;
+            assert!(near_edge, "{range:?}: frame {frame} replays {} times", counts[frame]);
+            edges_replayed += 1;
+        }
+    }
+    // Without the overlap no protected frame replays; with it, the demo's loops use the edges.
+    let strict = plan_to(2850);
+    let strict_counts = times_shown(&strict, f.motion.num_frames());
+    assert!(f.protected.iter().all(|s| s.range.clone().all(|i| strict_counts[i] == 1)));
+    assert!(edges_replayed > 0, "no loop ran into a protected edge");
+}
+
+#[test]
 fn lands_exactly_on_many_targets_within_the_speed_slack() {
     let f = fixture();
     let s = f.motion.num_frames();
