@@ -398,6 +398,26 @@ fn a_content_expansion_may_loop_into_the_edges_of_its_windows() {
     assert_windows_whole(&motion, &content);
 }
 
+/// Seconds 24-36 of cmu/01_03 (120 fps) at 0.5x: its summary plan's estimate is 1.03 of the
+/// source's speed, but its seams' blends bring the polished result to 1.11 at the synthesis
+/// rate (measured here). Planned again aiming at 0.92 it plays at 1.06, every distinctive
+/// window still whole.
+#[test]
+fn a_content_plan_whose_seams_move_its_speed_is_planned_again_aiming_off() {
+    let test = "a_content_plan_whose_seams_move_its_speed_is_planned_again_aiming_off";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_03.bvh") else { return };
+    let motion = sub_clip(&path, 2880..4320);
+    let config = RetimeConfig::new(TargetLength::Scale(0.5), Method::default());
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.motion.num_frames(), 720);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    assert!(content.relaxed.iter().any(|r| r.contains("planned again aiming")), "{content:?}");
+    let speed = speed_at_synthesis_rate(&result.motion) / speed_at_synthesis_rate(&motion);
+    assert!((speed - 1.0).abs() < 0.1, "speed {speed}");
+    assert_windows_whole(&motion, &content);
+}
+
 /// Seconds 22-32 of formats/A_test (40 fps) at 0.5x: its distinctive windows fill the last
 /// 3.75 s, the calm middle or the lively opening fill the rest, and the summary's speed
 /// balance finds only those two (measured here: 1.24 of the source's speed, the windows

@@ -193,6 +193,31 @@ pub const SPEED_GOAL: f64 = 0.05;
 /// at three quarters a window of ballet played three times.
 const LOOP_OVERLAP_SHARES: [f64; 2] = [0.25, 0.5];
 
+/// A polished or rendered plan: the motion, its contacts and the polish's statistics.
+type Finished = (Motion, Contacts, Option<PatchStats>);
+
+/// Range of [`PlanConfig::speed_target`] that a plan is drawn again with when its seams moved
+/// its played speed off its estimate (see `retime_content`).
+const AIM_RANGE: (f64, f64) = (0.75, 1.33);
+
+/// Mean joint speed of `result` over `source`'s (world positions, frame to frame, averaged
+/// over the joints and frames: the plan's own measure of played speed); 1 where the source
+/// does not move.
+fn played_speed(source: &Motion, result: &Motion) -> f64 {
+    let mean = |m: &Motion| {
+        let (n, joints) = (m.num_frames(), m.num_joints().max(1));
+        let world = mosum_motion::world_positions_all(m);
+        let steps = (1..n).map(|f| {
+            let (a, b) =
+                (&world[(f - 1) * joints..f * joints], &world[f * joints..(f + 1) * joints]);
+            a.iter().zip(b).map(|(p, q)| (*p - *q).length()).sum::<f64>() / joints as f64
+        });
+        steps.sum::<f64>() / (n.max(2) - 1) as f64
+    };
+    let source_mean = mean(source);
+    if source_mean > 0.0 { mean(result) / source_mean } else { 1.0 }
+}
+
 /// Least improvement of the played speed (distance from 1) for which a plan with less
 /// protection replaces one with more.
 const SPEED_STEP: f64 = 0.02;
@@ -259,8 +284,9 @@ impl SpeedRelax<'_> {
         mut protected: Vec<ScoredRange>,
         tiers: &[Vec<ScoredRange>],
         configs: &[&PlanConfig],
-    ) -> Result<(Plan, Vec<ScoredRange>), RetimeError> {
+    ) -> Result<(Plan, Vec<ScoredRange>, Option<PlanConfig>), RetimeError> {
         let frames = self.input.motion.num_frames();
+        let mut adopted = None;
         let whole = windows_played_whole(&plan, self.windows, frames);
         let first = configs.first().copied();
         let tries = tiers.iter().flat_map(|ranges| configs.iter().map(move |&c| (ranges, c)));
@@ -281,12 +307,13 @@ impl SpeedRelax<'_> {
             if self.improves(&plan, &tried, whole) {
                 plan = tried;
                 protected = ranges.clone();
+                adopted = Some(plan_config.clone());
                 if self.reached(&plan) {
                     break;
                 }
             }
         }
-        Ok((plan, protected))
+        Ok((plan, protected, adopted))
     }
 
     /// Moves from (`plan`, `protected`) to the plan that `make` draws for the target with each
@@ -633,7 +660,7 @@ pub(crate) fn retime_content(
         protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
     };
     let unique_total = (total_in(top, f32::INFINITY), total_in(UNIQUE_PRIORITY, top));
-    let mut best: Option<(Plan, Vec<ScoredRange>, PlanRank)> = None;
+    let mut best: Option<(Plan, Vec<ScoredRange>, PlanRank, &PlanConfig)> = None;
     let mut failures = Vec::new();
     // Each attempt is at least one summary table of (source frames x target) cells, and a
     // summary that drops and restores segments builds several: above LARGE_PLAN_CELLS only the
@@ -647,8 +674,8 @@ pub(crate) fn retime_content(
             Ok(plan) => {
                 let kept = unique_kept(&plan);
                 let ranked = rank(&plan);
-                if best.as_ref().is_none_or(|(_, _, b)| ranked > *b) {
-                    best = Some((plan, ranges.to_vec(), ranked));
+                if best.as_ref().is_none_or(|(_, _, b, _)| ranked > *b) {
+                    best = Some((plan, ranges.to_vec(), ranked, plan_config));
                 }
                 if kept >= unique_total {
                     break;
@@ -678,9 +705,11 @@ pub(crate) fn retime_content(
     }
     let mut failures = reasons;
     let mut other_plans = Vec::new();
-    let Some((mut plan, mut protected, _)) = best else {
+    let Some((mut plan, mut protected, _, first_config)) = best else {
         return Err(RetimeError::NoPlan(failures.join("; ")));
     };
+    // The settings `plan` was drawn with by `plan::plan`; `None` once another shape replaced it.
+    let mut drawn_with = Some(first_config.clone());
     if config.speed_goal > 0.0 && (plan.played_speed - 1.0).abs() > config.speed_goal && !large {
         let windows_only = protect::windows_only(&windows, frames);
         let chunked_windows_only = protect::chunked_windows_only(&windows, frames, fps);
@@ -710,7 +739,11 @@ pub(crate) fn retime_content(
         };
         let before = plan.played_speed;
         let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
-        (plan, protected) = relaxed.run(plan, protected, &tiers, configs)?;
+        let adopted;
+        (plan, protected, adopted) = relaxed.run(plan, protected, &tiers, configs)?;
+        if let Some(adopted) = adopted {
+            drawn_with = Some(adopted);
+        }
         if plan.played_speed != before {
             failures.push(format!(
                 "protection outside the distinctive windows given up: played speed {:.2} \
@@ -783,24 +816,72 @@ pub(crate) fn retime_content(
         let make = |input: &PlanInput<'_>, target: usize| shape(input, target, &config.plan);
         (plan, protected) = relaxed.alternative(plan, protected, tiers, make)?;
         if plan.played_speed != before {
+            drawn_with = None;
             failures.push(format!(
                 "{what} for speed: played speed {:.2} instead of {before:.2}",
                 plan.played_speed
             ));
         }
     }
-    let times = plan.time_map();
-    if times.len() != target {
+    if plan.time_map().len() != target {
         return Err(RetimeError::Internal("the plan missed the target length"));
     }
     progress(Progress { stage: "polish", fraction: 0.5 });
-    let (result, contacts, polish) = if config.polish.enabled {
-        let (features, stats) = polished_plan(features, &plan, &protected, &config.polish)?;
-        (decode(&features)?, decode_contacts(&features), Some(stats))
-    } else {
-        let (rendered, contacts) = rendered_plan(motion, features, &plan)?;
-        (rendered, contacts, None)
+    let finish = |plan: &Plan, protected: &[ScoredRange]| -> Result<Finished, RetimeError> {
+        if config.polish.enabled {
+            let (features, stats) = polished_plan(features, plan, protected, &config.polish)?;
+            Ok((decode(&features)?, decode_contacts(&features), Some(stats)))
+        } else {
+            let (rendered, contacts) = rendered_plan(motion, features, plan)?;
+            Ok((rendered, contacts, None))
+        }
     };
+    let (mut result, mut contacts, mut polish) = finish(&plan, &protected)?;
+    // The seams' blends (and the polish) add motion to a plan, or take it away, that its
+    // estimate does not count. A result still off is planned again aiming as far the other
+    // way as its seams moved it, with the same protection and settings, and kept when it plays
+    // nearer the source's speed with as many distinctive windows whole.
+    let calibrate = config.speed_goal > 0.0 && target != frames && !large;
+    if let Some(drawn_with) = drawn_with.filter(|_| calibrate) {
+        let played = played_speed(motion, &result);
+        let factor = played / plan.played_speed;
+        let aim = (drawn_with.speed_target / factor).clamp(AIM_RANGE.0, AIM_RANGE.1);
+        if (played - 1.0).abs() > config.speed_goal
+            && factor.is_finite()
+            && (aim - drawn_with.speed_target).abs() > SPEED_STEP
+        {
+            let aimed = PlanConfig { speed_target: aim, ..drawn_with };
+            let other =
+                match plan::plan(&PlanInput { protected: &protected, ..input }, target, &aimed) {
+                    Ok(other) => Some(other),
+                    Err(
+                        plan::PlanError::Infeasible { .. }
+                        | plan::PlanError::TooShort { .. }
+                        | plan::PlanError::TooLarge { .. },
+                    ) => None,
+                    Err(error) => return Err(error.into()),
+                };
+            let whole = windows_played_whole(&plan, &windows, frames);
+            let other = other.filter(|o| {
+                o.time_map() != plan.time_map()
+                    && o.time_map().len() == target
+                    && windows_played_whole(o, &windows, frames) >= whole
+            });
+            if let Some(other) = other {
+                let (motion_2, contacts_2, polish_2) = finish(&other, &protected)?;
+                let played_2 = played_speed(motion, &motion_2);
+                if (played_2 - 1.0).abs() + SPEED_STEP < (played - 1.0).abs() {
+                    failures.push(format!(
+                        "planned again aiming at {aim:.2} of the source's speed (the seams \
+                         played the plan at {factor:.2} of its estimate): played speed \
+                         {played_2:.2} instead of {played:.2}"
+                    ));
+                    (plan, result, contacts, polish) = (other, motion_2, contacts_2, polish_2);
+                }
+            }
+        }
+    }
+    let times = plan.time_map();
     progress(Progress { stage: "clean-up", fraction: 0.9 });
     let scale = input_fps / fps;
     let unique_segments = timeline

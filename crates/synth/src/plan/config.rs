@@ -101,6 +101,10 @@ pub struct PlanConfig {
     /// table has at most 4 M cells: each balanced summary costs up to 15 tables (a 20,000-frame
     /// summary took 76 s).
     pub speed_tolerance: f64,
+    /// The played speed, over the source's, that the speed balance aims at (1: the source's).
+    /// The content method sets it off 1 to make up for what the seams' blends add or take away,
+    /// which the plan's estimate does not count. Within 0.5..=2.
+    pub speed_target: f64,
     /// Cost weights.
     pub weights: PlanWeights,
 }
@@ -122,6 +126,7 @@ impl Default for PlanConfig {
             max_cost_frames: 2000,
             max_dp_cells: 40_000_000,
             speed_tolerance: 0.03,
+            speed_target: 1.0,
             weights: PlanWeights::default(),
         }
     }
@@ -185,6 +190,12 @@ impl PlanConfig {
             return Err(bad(
                 "max_speed_slack",
                 format!("must lie in 0..0.5, got {}", self.max_speed_slack),
+            ));
+        }
+        if !(0.5..=2.0).contains(&self.speed_target) {
+            return Err(bad(
+                "speed_target",
+                format!("must lie in 0.5..=2, got {}", self.speed_target),
             ));
         }
         if self.max_replays == 0 {

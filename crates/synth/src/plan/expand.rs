@@ -79,7 +79,7 @@ pub(crate) fn expand(
                 sum += m as f64 * e;
                 frames += (m * l.range.len()) as f64;
             }
-            sum / frames.max(1.0)
+            sum / frames.max(1.0) - (config.speed_target - 1.0)
         };
         // Replays that can take the slack alone leave the first pass at speed 1 (every source
         // window then plays once exactly; see `slack`): their tighter bounds are preferred

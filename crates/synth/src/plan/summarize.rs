@@ -101,15 +101,17 @@ pub(crate) fn summarize_dropping(
     // The speed balance (see `balance`) on the common frames, with the protection now settled.
     let (protected, forbidden) = (protection.protected_mask(), protection.forbidden_mask());
     let base = config.weights.calm;
+    // Mean played energy off the aim (`speed_target` - 1).
+    let off_aim =
+        |r: &Route| balance::played_energy(&context.energy, r) - (config.speed_target - 1.0);
     let solve = |lambda: f64| -> Result<Option<(Route, f64)>, PlanError> {
         if lambda == base {
-            let energy = balance::played_energy(&context.energy, &route);
-            return Ok(Some((route.clone(), energy)));
+            return Ok(Some((route.clone(), off_aim(&route))));
         }
         let found =
             summarize(context, &protected, &forbidden, target, Pins::default(), config, lambda)?;
         Ok(found.map(|r| {
-            let energy = balance::played_energy(&context.energy, &r);
+            let energy = off_aim(&r);
             (r, energy)
         }))
     };
