@@ -860,7 +860,16 @@ fn content_checked(
         let name = speed_check::CONTENT_RENDERED_NAME;
         candidates.push(meter.measure(name, &finished.output, &finished.cleanup));
         results.push((rendered, finished));
+        // The others stage by stage, the least given up first, until one plays within the goal.
+        let mut others = others;
+        others.sort_by_key(|o| o.stage);
+        let mut stage = None;
         for other in others {
+            let reached = candidates.iter().any(|c| speed_check::within(c, tolerance));
+            if reached && stage != Some(other.stage) {
+                break;
+            }
+            stage = Some(other.stage);
             let (matrix, stats) = polished_plan(
                 post.features,
                 &other.plan,
@@ -875,7 +884,7 @@ fn content_checked(
             );
             let mut relaxed = report.relaxed.clone();
             relaxed.push(other.relaxed.clone());
-            let overlap = other.relaxed.clone();
+            let name = format!("{} ({})", speed_check::CONTENT_OVERLAP_NAME, other.relaxed);
             polished.content = Some(ContentReport {
                 plan: other.plan,
                 relaxed,
@@ -883,7 +892,6 @@ fn content_checked(
                 ..report.clone()
             });
             let finished = post.finish(&polished, None)?;
-            let name = format!("{} ({overlap})", speed_check::CONTENT_OVERLAP_NAME);
             candidates.push(meter.measure(&name, &finished.output, &finished.cleanup));
             results.push((polished, finished));
         }

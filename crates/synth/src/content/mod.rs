@@ -154,6 +154,9 @@ pub(crate) struct OtherPlan {
     pub(crate) protected: Vec<ScoredRange>,
     /// What it gave up, for the report's `relaxed` list when it is kept.
     pub(crate) relaxed: String,
+    /// Its rank among the others: those of a lower stage give up less (loops less far into the
+    /// windows) and are measured first.
+    pub(crate) stage: usize,
 }
 
 /// Shares of the summary's length that the subsets of the distinctive windows may fill, when
@@ -186,12 +189,16 @@ pub const SPEED_GOAL: f64 = 0.05;
 
 /// How far, as shares of the distinctive window length, an expansion's loops may run into the
 /// distinctive windows' spans when no loop in common material keeps the speed (see
-/// [`PlanConfig::loop_overlap_secs`]): below 1, so no window replays whole, and at most half,
-/// so that a replayed edge stays far from a near-copy of a window. *Measured here* (`mosum
-/// eval`, 2x, joint speed over the source's): ballet 0.86 -> 1.04 (a quarter; half played
-/// 1.11), cmu_05_20_daz 0.63 -> 0.77 (half), windows intact and played once, coverage 1.00;
-/// at three quarters a window of ballet played three times.
-const LOOP_OVERLAP_SHARES: [f64; 2] = [0.25, 0.5];
+/// [`PlanConfig::loop_overlap_secs`]), one stage each, measured in this order until one plays
+/// within the goal. Below 1, so no window replays whole; and a window whose replayed part is
+/// followed, after the loop's seam, by frames like its own (a good cut matches about a
+/// transition window, 1/3 s, on both sides) plays as a near-copy: the rest of the window must
+/// be longer than that. *Measured here* (`mosum eval`, 2x, joint speed over the source's):
+/// ballet 0.86 -> 1.04 (a quarter), cmu_05_20_daz 0.63 -> 0.77 (half), cmu_martial_04 0.91 ->
+/// 1.00 and cmu_salsa_10 0-5 s 0.70 -> 0.93 (0.6), windows intact, coverage 1.00; at 0.6 one
+/// of ballet's windows played twice (the first stage is kept there), and at three quarters
+/// cmu_salsa_10 0-5 s played its windows 1.28 times each.
+const LOOP_OVERLAP_SHARES: [f64; 3] = [0.25, 0.5, 0.6];
 
 /// A polished or rendered plan: the motion, its contacts and the polish's statistics.
 type Finished = (Motion, Contacts, Option<PatchStats>);
@@ -760,14 +767,17 @@ pub(crate) fn retime_content(
         if target > frames && (plan.played_speed - 1.0).abs() > config.speed_goal {
             let tier = protect::windows_only(&windows, frames);
             let whole = windows_played_whole(&plan, &windows, frames);
-            let tried = LOOP_OVERLAP_SHARES.iter().flat_map(|share| {
-                configs.iter().map(move |c| PlanConfig {
-                    loop_overlap_secs: share * config.distinctive.window_secs,
-                    min_run_secs: c.min_run_secs.max(config.distinctive.window_secs),
-                    ..(*c).clone()
+            let tried = LOOP_OVERLAP_SHARES.iter().enumerate().flat_map(|(stage, share)| {
+                configs.iter().map(move |c| {
+                    let overlapping = PlanConfig {
+                        loop_overlap_secs: share * config.distinctive.window_secs,
+                        min_run_secs: c.min_run_secs.max(config.distinctive.window_secs),
+                        ..(*c).clone()
+                    };
+                    (stage, overlapping)
                 })
             });
-            for overlapping in tried {
+            for (stage, overlapping) in tried {
                 let input = PlanInput { protected: &tier, ..input };
                 let other = match plan::plan(&input, target, &overlapping) {
                     Ok(other) => other,
@@ -787,7 +797,8 @@ pub(crate) fn retime_content(
                         overlapping.loop_overlap_secs, other.played_speed, plan.played_speed
                     );
                     let protected = tier.clone();
-                    other_plans.push(OtherPlan { plan: other, protected, relaxed: reason });
+                    let relaxed = reason;
+                    other_plans.push(OtherPlan { plan: other, protected, relaxed, stage });
                 }
             }
         }
