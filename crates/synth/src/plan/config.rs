@@ -69,9 +69,10 @@ pub struct PlanConfig {
     /// Expansions: how often one loop may be replayed. Raised automatically (and reported) when
     /// the target cannot be reached otherwise, e.g. for 10x.
     pub max_replays: usize,
-    /// Expansions: how far a loop may run into a protected segment from either of its ends,
-    /// seconds (0: loops lie in common material only). The segment's edge replays, never the
-    /// segment whole: at most `loop_overlap_secs` of it and never all but its middle frame. For
+    /// Expansions: how far a loop may run into a protected segment of the analysis from either
+    /// of its ends, seconds (0: loops lie in common material only; `--keep` ranges never
+    /// replay). The segment's edge replays, never the segment whole: at most
+    /// `loop_overlap_secs` of it and never all but its middle frame. For
     /// protected distinctive windows of w seconds, any overlap below w replays no window whole
     /// (a loop holds less than w seconds of the merged windows it touches).
     pub loop_overlap_secs: f64,

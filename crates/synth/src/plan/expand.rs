@@ -17,7 +17,7 @@ use std::ops::Range;
 
 use super::balance;
 use super::config::PlanConfig;
-use super::segments::{Protection, SegmentFate};
+use super::segments::{Protection, SegmentFate, SegmentOrigin};
 use super::summarize::Route;
 use super::{Context, PlanError};
 use crate::runs::runs_where;
@@ -130,11 +130,13 @@ pub(crate) fn expand(
 }
 
 /// Frames that no loop may hold; shape (num_frames,): the kept protected segments, less up to
-/// `overlap` frames at each end, but never the middle frame (so a loop, which cannot jump over
-/// a blocked frame, never holds a segment whole, nor more than `overlap` frames of one).
+/// `overlap` frames at each end of those of the analysis, but never the middle frame (so a
+/// loop, which cannot jump over a blocked frame, never holds a segment whole, nor more than
+/// `overlap` frames of one). A `--keep` range is blocked whole: the user's frames never replay.
 fn loop_blocked(protection: &Protection, overlap: usize) -> Vec<bool> {
     let mut blocked = vec![false; protection.user_drop.len()];
     for s in protection.segments.iter().filter(|s| s.fate == SegmentFate::Kept) {
+        let overlap = if s.origin == SegmentOrigin::Analysis { overlap } else { 0 };
         let edge = overlap.min(s.range.len().saturating_sub(1) / 2);
         blocked[s.range.start + edge..s.range.end - edge].fill(true);
     }
@@ -342,6 +344,10 @@ mod tests {
         let frames: Vec<usize> = (0..50).filter(|&f| blocked[f]).collect();
         assert_eq!(frames, [(15..25).collect::<Vec<_>>(), vec![41]].concat());
         assert_eq!(loop_blocked(&protection, 0), protection.protected_mask());
+        // A --keep range never opens its edges.
+        let kept = Protection::new(50, &protected, &[44..50], &[]).unwrap();
+        let blocked = loop_blocked(&kept, 5);
+        assert!((44..50).all(|f| blocked[f]));
     }
 
     #[test]

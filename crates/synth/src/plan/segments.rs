@@ -22,7 +22,8 @@ pub enum SegmentOrigin {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SegmentFate {
-    /// Played entirely, once, at speed 1.
+    /// Played entirely, once, at speed 1 (but for its edges, which an expansion's loops may
+    /// replay with `PlanConfig::loop_overlap_secs`).
     Kept,
     /// Left out because the target could not hold every protected segment.
     DroppedForLength,
