@@ -345,7 +345,8 @@ mod tests {
         assert_eq!(frames, [(15..25).collect::<Vec<_>>(), vec![41]].concat());
         assert_eq!(loop_blocked(&protection, 0), protection.protected_mask());
         // A --keep range never opens its edges.
-        let kept = Protection::new(50, &protected, &[44..50], &[]).unwrap();
+        let keep = [Range { start: 44, end: 50 }];
+        let kept = Protection::new(50, &protected, &keep, &[]).unwrap();
         let blocked = loop_blocked(&kept, 5);
         assert!((44..50).all(|f| blocked[f]));
     }
