@@ -672,7 +672,7 @@ fn balanced_plan_with(
 /// [`Alternative::Plan`]), as the content method relaxes them less: *measured here*, 20,000
 /// frames of daz at 120 fps to 0.5x (5,000 x 2,500 cells) spent 7.8 s in the check with them,
 /// the run 12 s.
-const SPEED_PLAN_MAX_CELLS: usize = 4_000_000;
+pub(crate) const SPEED_PLAN_MAX_CELLS: usize = 4_000_000;
 
 /// Looser cut points for [`Alternative::Plan`] (more and costlier cut points, shorter runs,
 /// more replays): where the good cut points lie only in calm material, an expansion can loop

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchStats, SearchMode};
-use crate::pipeline::{Progress, RetimeError};
+use crate::pipeline::{Progress, RetimeError, SPEED_PLAN_MAX_CELLS};
 use crate::plan::{self, Plan, PlanConfig, PlanInput, ScoredRange, UserRange};
 use crate::timemap::TimeMap;
 
@@ -764,7 +764,10 @@ pub(crate) fn retime_content(
         // loop is shorter than a window (a window that holds a whole loop plays in no pass). The
         // seams' blends move the played speed by up to 0.15 either way here, so these plans are
         // not adopted by their estimate: the speed check finishes and measures them.
-        if target > frames && (plan.played_speed - 1.0).abs() > config.speed_goal {
+        // Not where the speed check will not run (the plan table exceeds
+        // `SPEED_PLAN_MAX_CELLS`): they would be drawn for nothing.
+        let measured = frames.saturating_mul(target) <= SPEED_PLAN_MAX_CELLS;
+        if target > frames && measured && (plan.played_speed - 1.0).abs() > config.speed_goal {
             let tier = protect::windows_only(&windows, frames);
             let whole = windows_played_whole(&plan, &windows, frames);
             let tried = LOOP_OVERLAP_SHARES.iter().enumerate().flat_map(|(stage, share)| {
@@ -852,7 +855,9 @@ pub(crate) fn retime_content(
     // estimate does not count. A result still off is planned again aiming as far the other
     // way as its seams moved it, with the same protection and settings, and kept when it plays
     // nearer the source's speed with as many distinctive windows whole.
-    let calibrate = config.speed_goal > 0.0 && target != frames && !large;
+    let calibrate = config.speed_goal > 0.0
+        && target != frames
+        && frames.saturating_mul(target) <= SPEED_PLAN_MAX_CELLS;
     if let Some(drawn_with) = drawn_with.filter(|_| calibrate) {
         let played = played_speed(motion, &result);
         let factor = played / plan.played_speed;
