@@ -270,6 +270,24 @@ fn windows_played_whole(plan: &Plan, windows: &[SourceWindow], frames: usize) ->
         .count()
 }
 
+/// [`plan::plan`] of `input` to `target` frames, `None` where no plan can be drawn (no cut
+/// points, a target too short for the protection, a table too large).
+fn feasible_plan(
+    input: &PlanInput<'_>,
+    target: usize,
+    config: &PlanConfig,
+) -> Result<Option<Plan>, RetimeError> {
+    match plan::plan(input, target, config) {
+        Ok(plan) => Ok(Some(plan)),
+        Err(
+            plan::PlanError::Infeasible { .. }
+            | plan::PlanError::TooShort { .. }
+            | plan::PlanError::TooLarge { .. },
+        ) => Ok(None),
+        Err(error) => Err(error.into()),
+    }
+}
+
 /// Re-planning with less protection for speed (see [`ContentConfig::speed_goal`]).
 struct SpeedRelax<'a> {
     input: PlanInput<'a>,
@@ -302,15 +320,7 @@ impl SpeedRelax<'_> {
                 continue;
             }
             let input = PlanInput { protected: ranges, ..self.input };
-            let tried = match plan::plan(&input, self.target, plan_config) {
-                Ok(tried) => tried,
-                Err(
-                    plan::PlanError::Infeasible { .. }
-                    | plan::PlanError::TooShort { .. }
-                    | plan::PlanError::TooLarge { .. },
-                ) => continue,
-                Err(error) => return Err(error.into()),
-            };
+            let Some(tried) = feasible_plan(&input, self.target, plan_config)? else { continue };
             if self.improves(&plan, &tried, whole) {
                 plan = tried;
                 protected = ranges.clone();
@@ -782,15 +792,7 @@ pub(crate) fn retime_content(
             });
             for (stage, overlapping) in tried {
                 let input = PlanInput { protected: &tier, ..input };
-                let other = match plan::plan(&input, target, &overlapping) {
-                    Ok(other) => other,
-                    Err(
-                        plan::PlanError::Infeasible { .. }
-                        | plan::PlanError::TooShort { .. }
-                        | plan::PlanError::TooLarge { .. },
-                    ) => continue,
-                    Err(error) => return Err(error.into()),
-                };
+                let Some(other) = feasible_plan(&input, target, &overlapping)? else { continue };
                 let times = other.time_map();
                 let known = other_plans.iter().any(|o: &OtherPlan| o.plan.time_map() == times);
                 if !known && relaxed.improves(&plan, &other, whole) {
@@ -868,15 +870,7 @@ pub(crate) fn retime_content(
         {
             let aimed = PlanConfig { speed_target: aim, ..drawn_with };
             let other =
-                match plan::plan(&PlanInput { protected: &protected, ..input }, target, &aimed) {
-                    Ok(other) => Some(other),
-                    Err(
-                        plan::PlanError::Infeasible { .. }
-                        | plan::PlanError::TooShort { .. }
-                        | plan::PlanError::TooLarge { .. },
-                    ) => None,
-                    Err(error) => return Err(error.into()),
-                };
+                feasible_plan(&PlanInput { protected: &protected, ..input }, target, &aimed)?;
             let whole = windows_played_whole(&plan, &windows, frames);
             let other = other.filter(|o| {
                 o.time_map() != plan.time_map()
