@@ -63,6 +63,32 @@ pub(crate) fn summarize_dropping(
     target: usize,
     config: &PlanConfig,
 ) -> Result<Route, PlanError> {
+    let route = summarize_dropping_with_tables(context, protection, target, config);
+    // The tables are kept between the solves of one summary only.
+    TABLES.with_borrow_mut(|tables| *tables = Tables::default());
+    route
+}
+
+/// The DP tables of [`summarize`] (costs and back pointers, one cell per (source frame,
+/// output count)), kept on the thread between the solves of one summary: a long summary solves
+/// up to 15 tables per span, and each fresh table of tens of MiB paid its page faults again
+/// (about a third of the time of a 20,000-frame summary, by `perf`).
+#[derive(Default)]
+struct Tables {
+    cost: Vec<f32>,
+    back: Vec<u32>,
+}
+
+thread_local! {
+    static TABLES: std::cell::RefCell<Tables> = std::cell::RefCell::new(Tables::default());
+}
+
+fn summarize_dropping_with_tables(
+    context: &Context,
+    protection: &mut Protection,
+    target: usize,
+    config: &PlanConfig,
+) -> Result<Route, PlanError> {
     let s = context.num_frames;
     let high = ((target as f64 * (1.0 + config.max_speed_slack)).floor() as usize).min(s);
     let cells = s.saturating_mul(high + 1);
@@ -573,8 +599,11 @@ fn summarize(
         return Err(PlanError::TooLarge { cells, limit: config.max_dp_cells });
     }
     let jumps = problem.jumps();
-    let mut cost = vec![f32::INFINITY; cells];
-    let mut back = vec![PLAY; cells];
+    let Tables { mut cost, mut back } = TABLES.with_borrow_mut(std::mem::take);
+    cost.clear();
+    cost.resize(cells, f32::INFINITY);
+    back.clear();
+    back.resize(cells, PLAY);
     let mut relax = |cost: &mut [f32], at: usize, value: f64, from: u32| {
         if (value as f32) < cost[at] {
             cost[at] = value as f32;
@@ -609,7 +638,9 @@ fn summarize(
     }
     let ends = if pins.end { s - 1..s } else { 0..s };
     let best = best_end(&problem, &cost, width, low..high + 1, target, ends);
-    Ok(best.map(|(t, n)| backtrack(&back, width, run, t, n)))
+    let route = best.map(|(t, n)| backtrack(&back, width, run, t, n));
+    TABLES.with_borrow_mut(|tables| *tables = Tables { cost, back });
+    Ok(route)
 }
 
 /// The cheapest final state (t, n) with n in `counts`, adding the skipped tail and the slack.
