@@ -130,6 +130,34 @@ fn main() {
             });
         }
     }
+    // Clips planned at their own rate (at most 40 fps: no resampling to the synthesis rate),
+    // near the 1,100 frames: the demo (1,140 frames, 30 fps) and the ballet (1,057
+    // frames, 24 fps). The content method's goal is 1 s here too.
+    let demo = dir.path().join("demo.bvh");
+    let wrote_demo = Command::new(binary)
+        .args(["demo", "-q", "-o"])
+        .arg(&demo)
+        .status()
+        .is_ok_and(|status| status.success());
+    let native = [
+        (wrote_demo.then_some(demo), "demo (1140 fr, 30 fps)", ["0.4", "2.5"]),
+        (Some(data.join("dance/ballet.bvh")), "ballet (1057 fr, 24 fps)", ["0.5", "2"]),
+    ];
+    for (input, name, scales) in native {
+        let Some(input) = input.filter(|path| path.exists()) else { continue };
+        let mib = read(&input).as_ref().map_or(0.0, data_mib);
+        for scale in scales {
+            cases.push(Case {
+                label: format!("{name} x{scale} content"),
+                input: input.clone(),
+                args: vec!["--scale".into(), scale.into()],
+                runs: 5,
+                limit_secs: 1.0,
+                limit_mib: 300.0,
+                data_mib: mib,
+            });
+        }
+    }
     for (stride, fps) in [(1, 120), (4, 30)] {
         if let Some(long) = long_clip(&daz_clips, 20_000, stride) {
             let path = dir.path().join(format!("long-{fps}.bvh"));

@@ -44,6 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         keep: &[],
         drop: &[],
         body: &body,
+        costs: None,
     };
     let config = PlanConfig::default();
     let costs_ms = median_ms(|| {

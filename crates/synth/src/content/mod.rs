@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchStats, SearchMode};
 use crate::pipeline::{Progress, RetimeError, SPEED_PLAN_MAX_CELLS};
-use crate::plan::{self, Plan, PlanConfig, PlanInput, ScoredRange, UserRange};
+use crate::plan::{self, CostTables, Plan, PlanConfig, PlanInput, ScoredRange, UserRange};
 use crate::timemap::TimeMap;
 
 mod protect;
@@ -594,6 +594,8 @@ pub(crate) fn retime_content(
     let drop = user_ranges(&config.drop, input_fps, fps, frames);
     progress(Progress { stage: "plan", fraction: 0.3 });
     let body = &features.meta().body;
+    // Every plan below is of this motion and body: they share its transition cost tables.
+    let costs = CostTables::default();
     let input = PlanInput {
         motion,
         uniqueness: &timeline.scores,
@@ -601,6 +603,7 @@ pub(crate) fn retime_content(
         keep: &keep,
         drop: &drop,
         body,
+        costs: Some(&costs),
     };
     // Relax step by step rather than fail: all protections, then only the highest tier (the
     // distinctive windows, or the unique segments when there are none), then subsets of the

@@ -34,10 +34,50 @@ pub struct TransitionCosts {
     num_frames: usize,
     stride: usize,
     grid: usize,
-    /// (grid, grid) row-major, body heights squared; symmetric, zero on the diagonal.
-    cost: Vec<f32>,
+    /// (grid, grid) row-major, body heights squared; symmetric, zero on the diagonal. Shared
+    /// by the plans of one input through a [`CostTables`].
+    cost: std::sync::Arc<[f32]>,
     threshold: f32,
     candidates: Vec<Candidate>,
+}
+
+/// The all-pairs transition cost tables of one clip (motion and body), by (frames, transition
+/// window, grid stride), for the plans of that clip to share: the content method plans one
+/// clip up to 25 times at a few cut settings, and the table is most of a plan's cost (a
+/// 1,057-frame clip: 30 ms of each 60 ms plan). Given to plans of another clip, it would
+/// hand them this clip's costs: [`crate::plan::PlanInput::costs`] says so.
+#[derive(Default)]
+pub struct CostTables {
+    tables: std::sync::Mutex<Vec<(TableKey, std::sync::Arc<[f32]>)>>,
+}
+
+/// A table's clip length (frames), transition window (frames) and grid stride.
+type TableKey = (usize, usize, usize);
+
+impl std::fmt::Debug for CostTables {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let count = self.tables.lock().map_or(0, |t| t.len());
+        f.debug_struct("CostTables").field("tables", &count).finish()
+    }
+}
+
+impl CostTables {
+    fn get_or_insert(
+        &self,
+        key: TableKey,
+        make: impl FnOnce() -> std::sync::Arc<[f32]>,
+    ) -> std::sync::Arc<[f32]> {
+        let found = self.tables.lock().ok().and_then(|t| {
+            t.iter().find(|(k, _)| *k == key).map(|(_, table)| std::sync::Arc::clone(table))
+        });
+        found.unwrap_or_else(|| {
+            let table = make();
+            if let Ok(mut tables) = self.tables.lock() {
+                tables.push((key, std::sync::Arc::clone(&table)));
+            }
+            table
+        })
+    }
 }
 
 /// Floor coordinates and heights of every joint of every frame, in body heights.
@@ -149,10 +189,27 @@ impl TransitionCosts {
         percentile: f64,
         min_gap: usize,
     ) -> TransitionCosts {
+        TransitionCosts::compute_shared(clouds, window, max_grid, percentile, min_gap, None)
+    }
+
+    /// [`TransitionCosts::compute`], taking the all-pairs table from `tables` when it holds
+    /// one of this clip at this window and grid (and leaving it there otherwise).
+    pub(crate) fn compute_shared(
+        clouds: &PointClouds,
+        window: usize,
+        max_grid: usize,
+        percentile: f64,
+        min_gap: usize,
+        tables: Option<&CostTables>,
+    ) -> TransitionCosts {
         let num_frames = clouds.num_frames;
         let stride = num_frames.div_ceil(max_grid.max(1)).max(1);
         let grid = num_frames.div_ceil(stride);
-        let cost = all_pairs(clouds, window, stride, grid);
+        let make = || std::sync::Arc::from(all_pairs(clouds, window, stride, grid));
+        let cost = match tables {
+            Some(tables) => tables.get_or_insert((num_frames, window, stride), make),
+            None => make(),
+        };
         let gap = min_gap.div_ceil(stride).max(1);
         let mut upper: Vec<f32> = (0..grid)
             .flat_map(|i| ((i + gap).min(grid)..grid).map(move |j| (i, j)))

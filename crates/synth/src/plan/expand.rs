@@ -361,6 +361,7 @@ mod tests {
             keep: &[],
             drop: &[],
             body: &f.body,
+            costs: None,
         };
         let context = Context::new(&input, &PlanConfig::default()).unwrap();
         let shortest = (2 * context.frames.min_run).max(context.fps.round() as usize);

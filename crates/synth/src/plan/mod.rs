@@ -40,7 +40,7 @@ use serde::{Deserialize, Serialize};
 
 pub use blend::render;
 pub use config::{PlanConfig, PlanConfigError, PlanWeights};
-pub use cost::{Candidate, TransitionCosts, aligned_distance};
+pub use cost::{Candidate, CostTables, TransitionCosts, aligned_distance};
 pub use segments::{SegmentFate, SegmentOrigin, SegmentOutcome};
 pub use user::{UserRange, UserRangeError};
 
@@ -78,12 +78,23 @@ pub struct PlanInput<'a> {
     pub drop: &'a [Range<usize>],
     /// Up axis and body height of the motion.
     pub body: &'a BodyFrame,
+    /// Transition cost tables shared by the plans of this motion and body (never of another:
+    /// they would plan with that clip's costs); `None` computes them for each plan.
+    pub costs: Option<&'a CostTables>,
 }
 
 impl<'a> PlanInput<'a> {
     /// `motion` with nothing unique, protected, kept or dropped: a plan of its material alone.
     pub fn bare(motion: &'a Motion, body: &'a BodyFrame) -> PlanInput<'a> {
-        PlanInput { motion, uniqueness: &[], protected: &[], keep: &[], drop: &[], body }
+        PlanInput {
+            motion,
+            uniqueness: &[],
+            protected: &[],
+            keep: &[],
+            drop: &[],
+            body,
+            costs: None,
+        }
     }
 }
 
@@ -302,7 +313,15 @@ impl Context {
         let world = world_positions_all(motion);
         let joints = motion.num_joints();
         let clouds = PointClouds::new(&world, joints, input.body);
-        let costs = costs_from_clouds(&clouds, motion.fps(), config);
+        let window = frames.window;
+        let costs = TransitionCosts::compute_shared(
+            &clouds,
+            window,
+            config.max_cost_frames,
+            config.cost_percentile,
+            window,
+            input.costs,
+        );
         let scale = 1.0 / input.body.body_height;
         let stage: Vec<[f64; 2]> = (0..num_frames)
             .map(|f| input.body.plane(motion.root_position(f)).map(|x| x * scale))

@@ -52,6 +52,7 @@ fn input<'a>(f: &'a Fixture, keep: &'a [Range<usize>], drop: &'a [Range<usize>])
         keep,
         drop,
         body: &f.body,
+        costs: None,
     }
 }
 
@@ -127,6 +128,25 @@ fn expansion_to_250_percent_plays_unique_figures_once_and_repeats_only_common() 
     let repeated = (0..counts.len()).filter(|&i| counts[i] > 1);
     assert!(repeated.clone().count() > 300);
     assert!(repeated.into_iter().all(|i| !is_unique(f, i)));
+}
+
+#[test]
+fn plans_sharing_cost_tables_equal_plans_computing_their_own() {
+    let f = fixture();
+    let tables = CostTables::default();
+    let shared = PlanInput { costs: Some(&tables), ..input(f, &[], &[]) };
+    let loose = PlanConfig { cost_percentile: 30.0, min_run_secs: 0.3, ..PlanConfig::default() };
+    for config in [PlanConfig::default(), loose] {
+        for target in [456, 2850] {
+            let alone = plan(&input(f, &[], &[]), target, &config).unwrap();
+            let first = plan(&shared, target, &config).unwrap();
+            let again = plan(&shared, target, &config).unwrap();
+            assert_eq!(alone, first, "target {target}");
+            assert_eq!(alone, again, "target {target}");
+        }
+    }
+    // One table: the two settings differ in their percentile and runs, not their window.
+    assert_eq!(format!("{tables:?}"), "CostTables { tables: 1 }");
 }
 
 #[test]
