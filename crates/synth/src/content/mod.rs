@@ -775,7 +775,7 @@ pub(crate) fn retime_content(
         // (`PlanConfig::loop_overlap_secs`), where a figure's lead-in or follow-through is often
         // livelier than the common material between figures; no window replays whole, and no
         // loop is shorter than a window (a window that holds a whole loop plays in no pass). The
-        // seams' blends move the played speed by up to 0.15 either way here, so these plans are
+        // seams' blends move the played speed by up to 0.16 either way here, so these plans are
         // not adopted by their estimate: the speed check finishes and measures them.
         // Not where the speed check will not run (the plan table exceeds
         // `SPEED_PLAN_MAX_CELLS`): they would be drawn for nothing.
@@ -805,8 +805,7 @@ pub(crate) fn retime_content(
                         overlapping.loop_overlap_secs, other.played_speed, plan.played_speed
                     );
                     let protected = tier.clone();
-                    let relaxed = reason;
-                    other_plans.push(OtherPlan { plan: other, protected, relaxed, stage });
+                    other_plans.push(OtherPlan { plan: other, protected, relaxed: reason, stage });
                 }
             }
         }
