@@ -11,10 +11,11 @@ use mosum_analysis::{
     AnalysisConfig, Codebook, DistinctiveConfig, SegmentLabel, SourceWindow, analyze,
     distinctive_windows,
 };
-use mosum_features::{Contacts, FeatureMatrix, decode, decode_contacts};
+use mosum_features::{BodyFrame, Contacts, FeatureMatrix, decode, decode_contacts};
 use mosum_motion::Motion;
 use serde::{Deserialize, Serialize};
 
+use crate::cleanup::measure::{JointPositions, mean_joint_speed};
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchStats, SearchMode};
 use crate::pipeline::{Progress, RetimeError, SPEED_PLAN_MAX_CELLS};
@@ -207,22 +208,16 @@ type Finished = (Motion, Contacts, Option<PatchStats>);
 /// its played speed off its estimate (see `retime_content`).
 const AIM_RANGE: (f64, f64) = (0.75, 1.33);
 
-/// Mean joint speed of `result` over `source`'s (world positions, frame to frame, averaged
-/// over the joints and frames: the plan's own measure of played speed); 1 where the source
-/// does not move.
-fn played_speed(source: &Motion, result: &Motion) -> f64 {
-    let mean = |m: &Motion| {
-        let (n, joints) = (m.num_frames(), m.num_joints().max(1));
-        let world = mosum_motion::world_positions_all(m);
-        let steps = (1..n).map(|f| {
-            let (a, b) =
-                (&world[(f - 1) * joints..f * joints], &world[f * joints..(f + 1) * joints]);
-            a.iter().zip(b).map(|(p, q)| (*p - *q).length()).sum::<f64>() / joints as f64
-        });
-        steps.sum::<f64>() / (n.max(2) - 1) as f64
-    };
-    let source_mean = mean(source);
-    if source_mean > 0.0 { mean(result) / source_mean } else { 1.0 }
+/// Mean joint speed of `result` over `source`'s ([`mean_joint_speed`], the plan's own measure
+/// of played speed: world positions, frame to frame, averaged over the joints and frames); 1
+/// where the source does not move.
+fn played_speed(source: &Motion, result: &Motion, body: &BodyFrame) -> f64 {
+    let speed =
+        |m: &Motion| mean_joint_speed(&JointPositions::compute(m), body, m.frame_time_secs());
+    match (speed(source), speed(result)) {
+        (Some(s), Some(r)) if s > 0.0 => r / s,
+        _ => 1.0,
+    }
 }
 
 /// Least improvement of the played speed (distance from 1) for which a plan with less
@@ -863,7 +858,7 @@ pub(crate) fn retime_content(
         && target != frames
         && frames.saturating_mul(target) <= SPEED_PLAN_MAX_CELLS;
     if let Some(drawn_with) = drawn_with.filter(|_| calibrate) {
-        let played = played_speed(motion, &result);
+        let played = played_speed(motion, &result, body);
         let factor = played / plan.played_speed;
         let aim = (drawn_with.speed_target / factor).clamp(AIM_RANGE.0, AIM_RANGE.1);
         if (played - 1.0).abs() > config.speed_goal
@@ -881,7 +876,7 @@ pub(crate) fn retime_content(
             });
             if let Some(other) = other {
                 let (motion_2, contacts_2, polish_2) = finish(&other, &protected)?;
-                let played_2 = played_speed(motion, &motion_2);
+                let played_2 = played_speed(motion, &motion_2, body);
                 if (played_2 - 1.0).abs() + SPEED_STEP < (played - 1.0).abs() {
                     failures.push(format!(
                         "planned again aiming at {aim:.2} of the source's speed (the seams \
