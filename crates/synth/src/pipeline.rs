@@ -801,10 +801,16 @@ fn synthesize_patch(
     })
 }
 
-/// `plan` of `features` as [`Alternative::Plan`] plays it: its source frames, seams crossfaded
-/// and polished (the content method's polish, nothing protected).
-fn polished(features: &FeatureMatrix, plan: &plan::Plan) -> Result<Synthesized, RetimeError> {
-    let (matrix, stats) = polished_plan(features, plan, &[], &PolishConfig::default())?;
+/// `plan` of `features`: its source frames, seams crossfaded and polished with `polish`,
+/// leaving `protected` alone ([`Alternative::Plan`] plays one with the default polish and
+/// nothing protected; the content check its other plans with its own).
+fn polished(
+    features: &FeatureMatrix,
+    plan: &plan::Plan,
+    protected: &[plan::ScoredRange],
+    polish: &PolishConfig,
+) -> Result<Synthesized, RetimeError> {
+    let (matrix, stats) = polished_plan(features, plan, protected, polish)?;
     let (motion, contacts) = (decode(&matrix)?, decode_contacts(&matrix));
     Ok(Synthesized::of_plan(motion, contacts, plan, Some(stats)))
 }
@@ -870,27 +876,14 @@ fn content_checked(
                 break;
             }
             stage = Some(other.stage);
-            let (matrix, stats) = polished_plan(
-                post.features,
-                &other.plan,
-                &other.protected,
-                &content_config.polish,
-            )?;
-            let mut polished = Synthesized::of_plan(
-                decode(&matrix)?,
-                decode_contacts(&matrix),
-                &other.plan,
-                Some(stats.clone()),
-            );
+            let mut polished =
+                polished(post.features, &other.plan, &other.protected, &content_config.polish)?;
             let mut relaxed = report.relaxed.clone();
             relaxed.push(other.relaxed.clone());
             let name = format!("{} ({})", speed_check::CONTENT_OVERLAP_NAME, other.relaxed);
-            polished.content = Some(ContentReport {
-                plan: other.plan,
-                relaxed,
-                polish: Some(stats),
-                ..report.clone()
-            });
+            let polish = polished.patch_stats.clone();
+            polished.content =
+                Some(ContentReport { plan: other.plan, relaxed, polish, ..report.clone() });
             let finished = post.finish(&polished, None)?;
             candidates.push(meter.measure(&name, &finished.output, &finished.cleanup));
             results.push((polished, finished));
@@ -977,7 +970,8 @@ fn speed_checked(
                     let names = [speed_check::PLAN_NAME, speed_check::RENDERED_PLAN_NAME];
                     let plans = nearest.map(|p| (p, names)).into_iter();
                     for (plan, [polished_name, rendered_name]) in plans.chain(others) {
-                        let polished = polished(post.features, &plan)?;
+                        let polished =
+                            polished(post.features, &plan, &[], &PolishConfig::default())?;
                         let (motion, contacts) = rendered_plan(internal, post.features, &plan)?;
                         let rendered = Synthesized::of_plan(motion, contacts, &plan, None);
                         for (name, result) in [(polished_name, polished), (rendered_name, rendered)]
