@@ -299,12 +299,19 @@ fn a_short_clips_summary_keeps_its_one_burst_in_proportion() {
     assert!(chosen.jump_ratio <= 1.0, "{chosen:?}");
 }
 
+/// `motion` retimed to `scale` of its length by the default (content-aware) fit, at exact
+/// length.
+fn content_at(motion: &Motion, scale: f64) -> mosum_synth::Retimed {
+    let config = RetimeConfig::new(TargetLength::Scale(scale), Method::default());
+    let result = retime(motion, &config, None, &mut |_| {}).unwrap();
+    let frames = (motion.num_frames() as f64 * scale).round() as usize;
+    assert_eq!(result.motion.num_frames(), frames);
+    result
+}
+
 /// `motion` expanded to 2x by the default (content-aware) fit, at exact length.
 fn content_at_2x(motion: &Motion) -> mosum_synth::Retimed {
-    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
-    let result = retime(motion, &config, None, &mut |_| {}).unwrap();
-    assert_eq!(result.motion.num_frames(), 2 * motion.num_frames());
-    result
+    content_at(motion, 2.0)
 }
 
 /// At least 95% of `motion`'s distinctive windows (at the synthesis rate) play whole in the
@@ -407,8 +414,7 @@ fn a_content_plan_whose_seams_move_its_speed_is_planned_again_aiming_off() {
     let test = "a_content_plan_whose_seams_move_its_speed_is_planned_again_aiming_off";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_03.bvh") else { return };
     let motion = sub_clip(&path, 2880..4320);
-    let config = RetimeConfig::new(TargetLength::Scale(0.5), Method::default());
-    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    let result = content_at(&motion, 0.5);
     assert_eq!(result.motion.num_frames(), 720);
     let content = result.content.expect("a content-aware plan");
     eprintln!("relaxed: {:?}", content.relaxed);
@@ -428,8 +434,7 @@ fn a_content_summary_that_plays_off_tries_two_excerpts_holding_its_windows() {
     let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
     let motion = sub_clip(&path, 880..1280);
     assert!(motion.fps() <= MAX_NATIVE_FPS);
-    let config = RetimeConfig::new(TargetLength::Scale(0.5), Method::default());
-    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    let result = content_at(&motion, 0.5);
     assert_eq!(result.motion.num_frames(), 200);
     let content = result.content.expect("a content-aware plan");
     eprintln!("relaxed: {:?}", content.relaxed);
