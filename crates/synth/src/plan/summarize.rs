@@ -10,9 +10,11 @@
 //! its mismatch ([`LANDING_MISMATCH_FACTOR`]). A summary may start after frame 0 and end before the last frame (paying for the
 //! skipped frames). The played count n ends within the speed slack of the target.
 //!
-//! Complexity: O(S * N' * (1 + c)) time and 8 S N' bytes, with S source frames, N' <= (1 +
-//! slack) N output frames and c the good cut points per frame (0.4 on the demo); S = N = 1100
-//! is about 1.3 M relaxations (a few ms). Tables above `max_dp_cells` are refused.
+//! Complexity: O(S * N' * (1 + c)) time and 8 S N' bytes at most, with S source frames, N' <=
+//! (1 + slack) N output frames and c the good cut points per frame (0.4 on the demo); S = N =
+//! 1100 is about 1.3 M relaxations (a few ms). Only the [`Band`] of counts that can still end
+//! on the target is stored and visited (the protected frames bound it from both sides). Tables
+//! above `max_dp_cells` (S N', unbanded) are refused.
 
 use std::ops::Range;
 
@@ -533,10 +535,17 @@ impl Problem<'_> {
                 add(t, b);
             }
         }
-        for protected in protected_runs {
+        // A jump skips no protected frame: onward from t it lands at most on the next
+        // protected frame, and into b it leaves at the earliest from the last one before b.
+        let next_protected =
+            |f: usize| protected_runs.iter().find(|r| r.end > f).map_or(s, |r| r.start.max(f));
+        let last_protected = |f: usize| {
+            protected_runs.iter().rev().find(|r| r.start < f).map_or(0, |r| r.end.min(f) - 1)
+        };
+        for protected in &protected_runs {
             let exits = protected.end.saturating_sub(1)..(protected.end + window).min(s);
             for t in exits {
-                let best = (t + 2..s)
+                let best = (t + 2..(next_protected(t + 1) + 1).min(s))
                     .filter(|&b| self.valid(t, b, false))
                     .min_by(|&x, &y| costs.cost(t + 1, x).total_cmp(&costs.cost(t + 1, y)));
                 if let Some(b) = best {
@@ -545,7 +554,7 @@ impl Problem<'_> {
             }
             let last_landing = protected.start.saturating_sub(margin);
             for b in protected.start.saturating_sub(longest + window)..=last_landing {
-                let best = (0..b.saturating_sub(1))
+                let best = (last_protected(b)..b.saturating_sub(1))
                     .filter(|&t| self.valid(t, b, false))
                     .min_by(|&x, &y| costs.cost(x + 1, b).total_cmp(&costs.cost(y + 1, b)));
                 if let Some(t) = best {
@@ -593,19 +602,21 @@ fn summarize(
     if low > high || high < run {
         return Ok(None);
     }
-    let width = high + 1;
-    let cells = s * width;
+    let cells = s * (high + 1);
     if cells > config.max_dp_cells {
         return Err(PlanError::TooLarge { cells, limit: config.max_dp_cells });
     }
     let jumps = problem.jumps();
+    let band = Band::new(&problem, run, low, high);
     let Tables { mut cost, mut back } = TABLES.with_borrow_mut(std::mem::take);
     cost.clear();
-    cost.resize(cells, f32::INFINITY);
+    cost.resize(band.cells(), f32::INFINITY);
     back.clear();
-    back.resize(cells, PLAY);
-    let mut relax = |cost: &mut [f32], at: usize, value: f64, from: u32| {
-        if (value as f32) < cost[at] {
+    back.resize(band.cells(), PLAY);
+    let mut relax = |cost: &mut [f32], t: usize, n: usize, value: f64, from: u32| {
+        if let Some(at) = band.at(t, n)
+            && (value as f32) < cost[at]
+        {
             cost[at] = value as f32;
             back[at] = from;
         }
@@ -616,29 +627,30 @@ fn summarize(
         {
             let value = if b > 0 { problem.skip(0..b) } else { 0.0 } + problem.play[b + run]
                 - problem.play[b];
-            relax(&mut cost, (b + run - 1) * width + run, value, START);
+            relax(&mut cost, b + run - 1, run, value, START);
         }
     }
     for t in 0..s {
-        for n in run..=high.min(t + 1) {
-            let here = f64::from(cost[t * width + n]);
+        let (counts, row) = (band.counts(t), band.offsets[t]);
+        for n in counts.clone() {
+            let here = f64::from(cost[row + n - counts.start]);
             if here.is_infinite() {
                 continue;
             }
             if t + 1 < s && !forbidden[t + 1] && n < high {
                 let step = problem.play[t + 2] - problem.play[t + 1];
-                relax(&mut cost, (t + 1) * width + n + 1, here + step, PLAY);
+                relax(&mut cost, t + 1, n + 1, here + step, PLAY);
             }
             if n + run <= high {
                 for &(b, value) in &jumps[t] {
-                    relax(&mut cost, (b + run - 1) * width + n + run, here + value, t as u32);
+                    relax(&mut cost, b + run - 1, n + run, here + value, t as u32);
                 }
             }
         }
     }
     let ends = if pins.end { s - 1..s } else { 0..s };
-    let best = best_end(&problem, &cost, width, low..high + 1, target, ends);
-    let route = best.map(|(t, n)| backtrack(&back, width, run, t, n));
+    let best = best_end(&problem, &band, &cost, low..high + 1, target, ends);
+    let route = best.and_then(|(t, n)| backtrack(&band, &back, run, t, n));
     TABLES.with_borrow_mut(|tables| *tables = Tables { cost, back });
     Ok(route)
 }
@@ -646,8 +658,8 @@ fn summarize(
 /// The cheapest final state (t, n) with n in `counts`, adding the skipped tail and the slack.
 fn best_end(
     problem: &Problem<'_>,
+    band: &Band,
     cost: &[f32],
-    width: usize,
     counts: Range<usize>,
     target: usize,
     ends: Range<usize>,
@@ -661,7 +673,8 @@ fn best_end(
         }
         let tail = if t + 1 < s { problem.skip(t + 1..s) } else { 0.0 };
         for n in counts.start..counts.end.min(t + 2) {
-            let value = f64::from(cost[t * width + n]) + tail + w_slack * n.abs_diff(target) as f64;
+            let Some(at) = band.at(t, n) else { continue };
+            let value = f64::from(cost[at]) + tail + w_slack * n.abs_diff(target) as f64;
             if value.is_finite() && best.is_none_or(|b| value < b.0) {
                 best = Some((value, t, n));
             }
@@ -670,12 +683,13 @@ fn best_end(
     best.map(|(_, t, n)| (t, n))
 }
 
-/// The runs of the path ending at (t, n).
-fn backtrack(back: &[u32], width: usize, run: usize, mut t: usize, mut n: usize) -> Route {
+/// The runs of the path ending at (t, n); `None` if the path leaves the band (it cannot: every
+/// state on a path to a final state lies in it).
+fn backtrack(band: &Band, back: &[u32], run: usize, mut t: usize, mut n: usize) -> Option<Route> {
     let mut runs = Vec::new();
     let mut end = t + 1;
     loop {
-        match back[t * width + n] {
+        match back[band.at(t, n)?] {
             PLAY => {
                 t -= 1;
                 n -= 1;
@@ -693,5 +707,124 @@ fn backtrack(back: &[u32], width: usize, run: usize, mut t: usize, mut n: usize)
         }
     }
     runs.reverse();
-    runs
+    Some(runs)
+}
+
+/// The cells of the summary table that can lie on a summary: for each source frame t, the
+/// played counts n that can still end within `low..=high`. Every protected frame up to t has
+/// been played (n >= their count), the protected frames after t are still to play (n <= high -
+/// their count), and at most the playable frames after t can still be added (n >= low - their
+/// count); n <= t + 1 and n >= `run` always. States outside cannot reach a final state, so the
+/// optimum is the full table's; a summary that protects most of its target (ballet at 0.5x)
+/// skips most of the table. The band is stored row after row, `offsets[t]` the first cell of t.
+struct Band {
+    first: Vec<usize>,
+    offsets: Vec<usize>,
+}
+
+impl Band {
+    fn new(problem: &Problem<'_>, run: usize, low: usize, high: usize) -> Band {
+        let s = problem.context.num_frames;
+        let count = |sums: &[f64], range: Range<usize>| {
+            (sums[range.end] - sums[range.start]).round() as usize
+        };
+        let mut first = Vec::with_capacity(s);
+        let mut offsets = Vec::with_capacity(s + 1);
+        offsets.push(0);
+        for t in 0..s {
+            let played = count(&problem.protected, 0..t + 1);
+            let to_play = count(&problem.protected, t + 1..s);
+            let playable = (s - t - 1) - count(&problem.forbidden, t + 1..s);
+            let (lo, hi) = if whole_table() {
+                (run, high.min(t + 1))
+            } else {
+                (
+                    run.max(played).max(low.saturating_sub(playable)),
+                    high.min(t + 1).min(high.saturating_sub(to_play)),
+                )
+            };
+            first.push(lo);
+            offsets.push(offsets[t] + (hi + 1).saturating_sub(lo));
+        }
+        Band { first, offsets }
+    }
+
+    fn cells(&self) -> usize {
+        self.offsets.last().copied().unwrap_or(0)
+    }
+
+    /// The counts of row t.
+    fn counts(&self, t: usize) -> Range<usize> {
+        let lo = self.first[t];
+        lo..lo + (self.offsets[t + 1] - self.offsets[t])
+    }
+
+    /// The cell of (t, n), or `None` outside the band.
+    fn at(&self, t: usize, n: usize) -> Option<usize> {
+        let counts = self.counts(t);
+        counts.contains(&n).then(|| self.offsets[t] + n - counts.start)
+    }
+}
+
+/// Whether a test asked for the whole table instead of the band.
+fn whole_table() -> bool {
+    #[cfg(test)]
+    {
+        tests::FULL_TABLE.get()
+    }
+    #[cfg(not(test))]
+    {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::cell::Cell;
+
+    use super::*;
+    use crate::plan::tests::fixture;
+    use crate::plan::{PlanInput, ScoredRange, plan};
+
+    thread_local! {
+        /// Makes [`Band`] the whole table (every count `run..=min(high, t + 1)`).
+        pub(super) static FULL_TABLE: Cell<bool> = const { Cell::new(false) };
+    }
+
+    #[test]
+    fn the_band_finds_the_plans_of_the_whole_table() {
+        let f = fixture();
+        let frames = f.motion.num_frames();
+        // The demo's figures, and nearly all of the clip protected (a narrow band).
+        let most: Vec<ScoredRange> = vec![ScoredRange { range: 60..frames * 3 / 4, score: 1.0 }];
+        let keep = vec![Range { start: 60, end: 120 }];
+        let drop = vec![Range { start: frames - 90, end: frames - 60 }];
+        let none = Vec::new();
+        // (protected, keep, drop, target)
+        let cases = [
+            (&f.protected, &none, &none, frames * 2 / 5),
+            (&f.protected, &keep, &drop, frames / 2),
+            (&most, &none, &none, frames * 4 / 5),
+            (&Vec::new(), &none, &drop, frames / 4),
+        ];
+        for (protected, keep, drop, target) in cases {
+            let input = PlanInput {
+                motion: &f.motion,
+                uniqueness: &f.uniqueness,
+                protected,
+                keep,
+                drop,
+                body: &f.body,
+                costs: None,
+            };
+            let config = PlanConfig::default();
+            let banded = plan(&input, target, &config).unwrap();
+            FULL_TABLE.set(true);
+            let whole = plan(&input, target, &config);
+            FULL_TABLE.set(false);
+            let whole = whole.unwrap();
+            assert_eq!(banded.time_map(), whole.time_map(), "target {target}");
+            assert_eq!(banded.time_map().len(), target);
+        }
+    }
 }
