@@ -42,22 +42,30 @@ pub struct TransitionCosts {
 }
 
 /// The all-pairs transition cost tables of one clip (motion and body), by (frames, transition
-/// window, grid stride), for the plans of that clip to share: the content method plans one
-/// clip up to 25 times at a few cut settings, and the table is most of a plan's cost (a
-/// 1,057-frame clip: 30 ms of each 60 ms plan). Given to plans of another clip, it would
-/// hand them this clip's costs: [`crate::plan::PlanInput::costs`] says so.
+/// window, grid stride), for the plans of that clip to share, with the thresholds and good cut
+/// points found on them (by cut percentile and gap): the content method plans one clip up to
+/// 25 times at a few cut settings, and the table is most of a plan's cost (a 1,057-frame clip:
+/// 30 ms of each 60 ms plan), its threshold and cut points (a selection and a scan of its half)
+/// most of the rest. Given to plans of another clip, it would hand them this clip's costs:
+/// [`crate::plan::PlanInput::costs`] says so.
 #[derive(Default)]
 pub struct CostTables {
     tables: std::sync::Mutex<Vec<(TableKey, std::sync::Arc<[f32]>)>>,
+    found: std::sync::Mutex<Vec<(FoundKey, TransitionCosts)>>,
 }
 
 /// A table's clip length (frames), transition window (frames) and grid stride.
 type TableKey = (usize, usize, usize);
 
+/// A table's key, the cut percentile (its bits) and the least gap between a cut's frames on
+/// the grid.
+type FoundKey = (TableKey, u64, usize);
+
 impl std::fmt::Debug for CostTables {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let count = self.tables.lock().map_or(0, |t| t.len());
-        f.debug_struct("CostTables").field("tables", &count).finish()
+        let tables = self.tables.lock().map_or(0, |t| t.len());
+        let found = self.found.lock().map_or(0, |t| t.len());
+        f.debug_struct("CostTables").field("tables", &tables).field("found", &found).finish()
     }
 }
 
@@ -77,6 +85,17 @@ impl CostTables {
             }
             table
         })
+    }
+
+    fn found(&self, key: FoundKey) -> Option<TransitionCosts> {
+        let found = self.found.lock().ok()?;
+        found.iter().find(|(k, _)| *k == key).map(|(_, costs)| costs.clone())
+    }
+
+    fn keep_found(&self, key: FoundKey, costs: &TransitionCosts) {
+        if let Ok(mut found) = self.found.lock() {
+            found.push((key, costs.clone()));
+        }
     }
 }
 
@@ -205,12 +224,17 @@ impl TransitionCosts {
         let num_frames = clouds.num_frames;
         let stride = num_frames.div_ceil(max_grid.max(1)).max(1);
         let grid = num_frames.div_ceil(stride);
+        let gap = min_gap.div_ceil(stride).max(1);
+        let key = (num_frames, window, stride);
+        let found_key = (key, percentile.to_bits(), gap);
+        if let Some(found) = tables.and_then(|t| t.found(found_key)) {
+            return found;
+        }
         let make = || std::sync::Arc::from(all_pairs(clouds, window, stride, grid));
         let cost = match tables {
-            Some(tables) => tables.get_or_insert((num_frames, window, stride), make),
+            Some(tables) => tables.get_or_insert(key, make),
             None => make(),
         };
-        let gap = min_gap.div_ceil(stride).max(1);
         let mut upper: Vec<f32> = (0..grid)
             .flat_map(|i| ((i + gap).min(grid)..grid).map(move |j| (i, j)))
             .map(|(i, j)| cost[i * grid + j])
@@ -224,6 +248,9 @@ impl TransitionCosts {
         let mut costs =
             TransitionCosts { num_frames, stride, grid, cost, threshold, candidates: Vec::new() };
         costs.candidates = costs.local_minima(gap);
+        if let Some(tables) = tables {
+            tables.keep_found(found_key, &costs);
+        }
         costs
     }
 

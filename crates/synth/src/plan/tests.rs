@@ -145,8 +145,9 @@ fn plans_sharing_cost_tables_equal_plans_computing_their_own() {
             assert_eq!(alone, again, "target {target}");
         }
     }
-    // One table: the two settings differ in their percentile and runs, not their window.
-    assert_eq!(format!("{tables:?}"), "CostTables { tables: 1 }");
+    // One table: the two settings differ in their percentile and runs, not their window; each
+    // found its own cut points on it once.
+    assert_eq!(format!("{tables:?}"), "CostTables { tables: 1, found: 2 }");
 }
 
 #[test]
