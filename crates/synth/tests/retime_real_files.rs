@@ -21,14 +21,37 @@ fn load(path: &std::path::Path) -> Motion {
 /// The distinctive 1 s windows (frames of the synthesis rate) that `times` plays whole: every
 /// frame of the window on consecutive output frames.
 fn whole_windows(times: &[f64], windows: &[(usize, usize)]) -> usize {
-    windows
-        .iter()
-        .filter(|&&(start, end)| {
-            times.windows(end - start).any(|run| {
-                run.iter().enumerate().all(|(k, &t)| (t - (start + k) as f64).abs() < 1e-6)
-            })
-        })
+    windows.iter().filter(|&&window| plays_whole(times, window) > 0).count()
+}
+
+/// How often the source frames `start..end` play in a row, each at speed 1, in `times`.
+fn plays_whole(times: &[f64], (start, end): (usize, usize)) -> usize {
+    times
+        .windows(end - start)
+        .filter(|run| run.iter().enumerate().all(|(k, &t)| (t - (start + k) as f64).abs() < 1e-6))
         .count()
+}
+
+/// How often `times` plays through the source frames `start..end` without a cut, at any speed
+/// within 0.9-1.1 (a replay whose speed the plan's slack moved plays them too).
+fn plays_through(times: &[f64], (start, end): (usize, usize)) -> usize {
+    let mut plays = 0;
+    let mut i = 0;
+    while i < times.len() {
+        if (times[i] - start as f64).abs() > 1.0 {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < times.len() && (0.9..=1.1).contains(&(times[j + 1] - times[j])) {
+            j += 1;
+        }
+        if times[j] >= (end - 1) as f64 - 1e-6 {
+            plays += 1;
+        }
+        i = j + 1;
+    }
+    plays
 }
 
 /// The distinctive 1 s windows of `motion`, (start, end) frames.
@@ -388,7 +411,7 @@ fn a_rendered_content_plan_replays_its_protected_steps_exactly() {
 /// cmu_05_20_daz at 2x: its distinctive windows hold the lively figures, the common material
 /// between them is calm, and every plan whose loops lie in common material played at 0.62-0.64
 /// of the source's speed (measured here). Loops that run up to half a window into the windows'
-/// spans (no window replayed whole) finish at 0.76 and are kept, every window still whole.
+/// spans (no window replayed whole) finish at 0.76-1.12 and are kept, every window still whole.
 #[test]
 fn a_content_expansion_may_loop_into_the_edges_of_its_windows() {
     let test = "a_content_expansion_may_loop_into_the_edges_of_its_windows";
@@ -402,6 +425,26 @@ fn a_content_expansion_may_loop_into_the_edges_of_its_windows() {
     assert!(chosen.speed_ratio > first.speed_ratio + 0.1, "{check:?}");
     let content = result.content.expect("a content-aware plan");
     assert!(content.relaxed.iter().any(|r| r.contains("edges of the distinctive")), "{content:?}");
+    assert_windows_whole(&motion, &content);
+}
+
+/// The pirouette (4.9 s at 120 fps) at 2x: its distinctive windows span 3.6 s, and the common
+/// material left (0.47 s before them, 0.73 s after) holds no loop, so that every protected plan
+/// failed and the plan without protection played each window 1.67 times on average (measured
+/// here). Loops into the windows' edges, at least a window long, replay no window: each plays
+/// whole once.
+#[test]
+fn an_expansion_without_common_loops_loops_into_the_window_edges_and_plays_each_once() {
+    let test = "an_expansion_without_common_loops_loops_into_the_window_edges_and_plays_each_once";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/pirouette.bvh") else { return };
+    let motion = load(&path);
+    let result = content_at_2x(&motion);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    let times = content.plan.time_map().times().to_vec();
+    let windows = windows_at_synthesis_rate(&motion);
+    let plays: Vec<usize> = windows.iter().map(|&w| plays_through(&times, w)).collect();
+    assert!(plays.iter().all(|&p| p == 1), "{plays:?}");
     assert_windows_whole(&motion, &content);
 }
 

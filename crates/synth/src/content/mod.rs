@@ -201,6 +201,36 @@ pub const SPEED_GOAL: f64 = 0.05;
 /// cmu_salsa_10 0-5 s played its windows 1.28 times each.
 const LOOP_OVERLAP_SHARES: [f64; 3] = [0.25, 0.5, 0.6];
 
+/// `plan` with four times its cut percentile, 0.6 of its shortest run and at least 4 replays.
+fn looser_config(plan: &PlanConfig) -> PlanConfig {
+    PlanConfig {
+        cost_percentile: (plan.cost_percentile * 4.0).min(100.0),
+        min_run_secs: plan.min_run_secs * 0.6,
+        max_replays: plan.max_replays.max(4),
+        ..plan.clone()
+    }
+}
+
+/// `plan` with loops running `share` of a distinctive window into the protected segments'
+/// edges, none shorter than a window (a window that holds a whole loop plays in no pass). With
+/// `long_runs` every run is a window long too, which keeps a stretch without good cut points
+/// from looping on less than twice a window (the fallback loop's rule, see `plan::expand`).
+fn overlap_config(
+    plan: &PlanConfig,
+    config: &ContentConfig,
+    share: f64,
+    long_runs: bool,
+) -> PlanConfig {
+    let window = config.distinctive.window_secs;
+    let min_run_secs = if long_runs { plan.min_run_secs.max(window) } else { plan.min_run_secs };
+    PlanConfig {
+        loop_overlap_secs: share * window,
+        min_run_secs,
+        min_loop_secs: window,
+        ..plan.clone()
+    }
+}
+
 /// A polished or rendered plan: the motion, its contacts and the polish's statistics.
 type Finished = (Motion, Contacts, Option<PatchStats>);
 
@@ -650,6 +680,27 @@ pub(crate) fn retime_content(
         (chunked_unique_only.as_slice(), &loose),
     ]);
     attempts.extend(budgeted.iter().map(|ranges| (ranges.as_slice(), &loose)));
+    // An expansion whose common material holds no loop (the protection leaves too little of it)
+    // may loop into the edges of the protected segments and then of the distinctive windows'
+    // spans (see `LOOP_OVERLAP_SHARES`) before it gives up the protection: the plan without
+    // any replays the windows with the rest. *Measured here*: the pirouette at 2x (common
+    // material 0.47 s and 0.73 s at the ends) played each of its windows 1.67 times with the
+    // last resort; see the README's *Speed of content fits*.
+    let windows_tier = protect::windows_only(&windows, frames);
+    let overlapping: Vec<PlanConfig> = if target > frames {
+        let looser = looser_config(&config.plan);
+        LOOP_OVERLAP_SHARES
+            .iter()
+            .flat_map(|share| {
+                [&config.plan, &loose, &looser].map(|c| overlap_config(c, config, *share, false))
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    for overlap in &overlapping {
+        attempts.extend([(protected.as_slice(), overlap), (windows_tier.as_slice(), overlap)]);
+    }
     attempts.push((&[], &config.plan));
     // A plan that had to drop protected frames is kept only if no looser protection does better:
     // kept frames of the top tier first, then of the unique segments.
@@ -741,12 +792,7 @@ pub(crate) fn retime_content(
         // with these. Not for one that plays too fast: its seams' blends add motion that the
         // plan's played speed does not count (cmu/01_01's first 11 s at 2x: planned 1.12 ->
         // 1.03, played 1.12 -> 1.30, coverage 1.00 -> 0.94).
-        let looser = PlanConfig {
-            cost_percentile: (config.plan.cost_percentile * 4.0).min(100.0),
-            min_run_secs: config.plan.min_run_secs * 0.6,
-            max_replays: config.plan.max_replays.max(4),
-            ..config.plan.clone()
-        };
+        let looser = looser_config(&config.plan);
         let configs: &[&PlanConfig] = if plan.played_speed < 1.0 {
             &[&config.plan, &loose, &looser]
         } else {
@@ -779,13 +825,9 @@ pub(crate) fn retime_content(
             let tier = protect::windows_only(&windows, frames);
             let whole = windows_played_whole(&plan, &windows, frames);
             let tried = LOOP_OVERLAP_SHARES.iter().enumerate().flat_map(|(stage, share)| {
-                configs.iter().map(move |c| {
-                    let overlapping = PlanConfig {
-                        loop_overlap_secs: share * config.distinctive.window_secs,
-                        min_run_secs: c.min_run_secs.max(config.distinctive.window_secs),
-                        ..(*c).clone()
-                    };
-                    (stage, overlapping)
+                configs.iter().flat_map(move |c| {
+                    [true, false]
+                        .map(|long_runs| (stage, overlap_config(c, config, *share, long_runs)))
                 })
             });
             for (stage, overlapping) in tried {

@@ -66,6 +66,10 @@ pub struct PlanConfig {
     /// Largest relative speed change of common stretches used to land on the exact length
     /// (0.05: speeds within 0.95..=1.05). Unique stretches always play at speed 1.
     pub max_speed_slack: f64,
+    /// Expansions: every loop lasts at least this long too, seconds (below `min_run_secs` it
+    /// changes nothing). A stretch of common material without a good cut point gets a loop of
+    /// at least 1 s, twice `min_run_secs` and this.
+    pub min_loop_secs: f64,
     /// Expansions: how often one loop may be replayed. Raised automatically (and reported) when
     /// the target cannot be reached otherwise, e.g. for 10x.
     pub max_replays: usize,
@@ -117,6 +121,7 @@ impl Default for PlanConfig {
             cost_percentile: 15.0,
             min_run_secs: 0.5,
             max_speed_slack: 0.05,
+            min_loop_secs: 0.0,
             max_replays: 2,
             loop_overlap_secs: 0.0,
             blend_min_secs: 1.0 / 3.0,
@@ -202,6 +207,12 @@ impl PlanConfig {
         if self.max_replays == 0 {
             return Err(bad("max_replays", "must be at least 1".into()));
         }
+        if !(self.min_loop_secs.is_finite() && self.min_loop_secs >= 0.0) {
+            return Err(bad(
+                "min_loop_secs",
+                format!("must be 0 or more, got {}", self.min_loop_secs),
+            ));
+        }
         if self.max_cost_frames < 16 {
             return Err(bad("max_cost_frames", "must be at least 16".into()));
         }
@@ -215,9 +226,11 @@ impl PlanConfig {
     pub(crate) fn frames(&self, fps: f64) -> FrameSettings {
         let frames = |secs: f64| ((secs * fps).round() as usize).max(1);
         let blend_min = frames(self.blend_min_secs);
+        let min_run = frames(self.min_run_secs).max(2);
         FrameSettings {
             window: frames(self.window_secs),
-            min_run: frames(self.min_run_secs).max(2),
+            min_run,
+            min_loop: ((self.min_loop_secs * fps).round() as usize).max(min_run),
             blend_min,
             blend_max: frames(self.blend_max_secs).max(blend_min),
             loop_overlap: (self.loop_overlap_secs * fps).round() as usize,
@@ -230,8 +243,10 @@ impl PlanConfig {
 pub(crate) struct FrameSettings {
     /// Transition window k.
     pub(crate) window: usize,
-    /// Shortest run and loop.
+    /// Shortest run.
     pub(crate) min_run: usize,
+    /// Shortest loop (at least `min_run`).
+    pub(crate) min_loop: usize,
     /// Shortest blend.
     pub(crate) blend_min: usize,
     /// Longest blend.

@@ -4,7 +4,7 @@
 //!
 //! Loop selection: candidate loops `i..j` (play up to j - 1, jump back to i) lie entirely in
 //! common, playable material (or run at most `loop_overlap_secs` into a protected segment's
-//! end, see [`loop_blocked`]) and last at least `min_run` frames. A disjoint set is chosen by
+//! end, see [`loop_blocked`]) and last at least `min_loop` frames. A disjoint set is chosen by
 //! weighted interval scheduling (largest total `len / (1 + cost)`), so every replayed region is
 //! replayed by one loop and the loops cover as much common material as possible. How often each plays is a bounded
 //! knapsack over the extra frames e: loop l played m <= cap times adds m * len_l frames at cost
@@ -166,7 +166,7 @@ fn choose_loops(
     let mut all: Vec<Loop> = costs
         .candidates()
         .iter()
-        .filter(|c| c.to - c.from >= context.frames.min_run && blocked[c.to] == blocked[c.from])
+        .filter(|c| c.to - c.from >= context.frames.min_loop && blocked[c.to] == blocked[c.from])
         .map(|c| Loop { range: c.from..c.to, cost: cost_of(&(c.from..c.to), c.cost) })
         .collect();
     // Stretches without a good cut point get their cheapest loop: any loop when the clip has
@@ -223,7 +223,7 @@ const FALLBACK_MAX_NORMALIZED: f64 = 2.0;
 /// searched on a grid (at most `MAX_LOOP_GRID^2` costs).
 const MAX_LOOP_GRID: usize = 400;
 
-/// The loop `i..j` inside `stretch` (at least twice `min_run` and 1 s long) of least transition cost, for a
+/// The loop `i..j` inside `stretch` (at least twice `min_run`, `min_loop` and 1 s long) of least transition cost, for a
 /// stretch of common material without a good cut point (a local minimum of the cost below the
 /// threshold): short clips and stretches between unique figures often have none, and without
 /// a loop of their own they are never repeated, which left the whole expansion to replay one
@@ -233,7 +233,7 @@ fn cheapest_loop(context: &Context, stretch: &Range<usize>) -> Option<Range<usiz
     let run = context.frames.min_run;
     // Twice the shortest run and at least 1 s: a loop is mostly its own blend below that
     // (pirouette at 2x: a 0.5 s loop replayed 11 times, every frame of it blended).
-    let shortest = (2 * run).max(context.fps.round() as usize);
+    let shortest = (2 * run).max(context.fps.round() as usize).max(context.frames.min_loop);
     if stretch.len() < shortest {
         return None;
     }

@@ -151,6 +151,28 @@ fn plans_sharing_cost_tables_equal_plans_computing_their_own() {
 }
 
 #[test]
+fn loops_last_at_least_the_shortest_loop() {
+    let f = fixture();
+    let fps = f.motion.fps();
+    let loop_frames = |p: &Plan| -> Vec<usize> {
+        p.cuts.iter().filter(|c| c.to <= c.from).map(|c| c.from + 1 - c.to).collect()
+    };
+    let plain = plan(&input(f, &[], &[]), 2850, &PlanConfig::default()).unwrap();
+    let shortest = (PlanConfig::default().min_run_secs * fps).round() as usize;
+    assert!(loop_frames(&plain).iter().all(|&l| l >= shortest));
+    // The demo at 2.5x replays loops shorter than 2 s; with 2 s loops at least, none is.
+    let two_secs = (2.0 * fps).round() as usize;
+    assert!(loop_frames(&plain).iter().any(|&l| l < two_secs), "{:?}", loop_frames(&plain));
+    let config = PlanConfig { min_loop_secs: 2.0, ..PlanConfig::default() };
+    let long = plan(&input(f, &[], &[]), 2850, &config).unwrap();
+    assert_eq!(long.time_map().len(), 2850);
+    let loops = loop_frames(&long);
+    assert!(!loops.is_empty() && loops.iter().all(|&l| l >= two_secs), "{loops:?}");
+    let bad = PlanConfig { min_loop_secs: -1.0, ..PlanConfig::default() };
+    assert!(plan(&input(f, &[], &[]), 2850, &bad).is_err());
+}
+
+#[test]
 fn loops_into_protected_edges_replay_only_the_edges() {
     let f = fixture();
     let overlap_secs = 0.5;
