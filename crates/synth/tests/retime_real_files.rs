@@ -410,8 +410,9 @@ fn a_rendered_content_plan_replays_its_protected_steps_exactly() {
 
 /// cmu_05_20_daz at 2x: its distinctive windows hold the lively figures, the common material
 /// between them is calm, and every plan whose loops lie in common material played at 0.62-0.64
-/// of the source's speed (measured here). Loops that run up to half a window into the windows'
-/// spans (no window replayed whole) finish at 0.76-1.12 and are kept, every window still whole.
+/// of the source's speed (measured here). Loops that run up to 0.6 of a window into the
+/// windows' spans (no window replayed whole) finish at 0.74-1.07, and the nearest is kept,
+/// every window still whole.
 #[test]
 fn a_content_expansion_may_loop_into_the_edges_of_its_windows() {
     let test = "a_content_expansion_may_loop_into_the_edges_of_its_windows";
@@ -423,6 +424,8 @@ fn a_content_expansion_may_loop_into_the_edges_of_its_windows() {
     let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
     assert!(chosen.name.contains("distinctive windows' edges"), "{check:?}");
     assert!(chosen.speed_ratio > first.speed_ratio + 0.1, "{check:?}");
+    let speed = speed_at_synthesis_rate(&result.motion) / speed_at_synthesis_rate(&motion);
+    assert!((speed - 1.0).abs() < 0.1, "speed {speed}");
     let content = result.content.expect("a content-aware plan");
     assert!(content.relaxed.iter().any(|r| r.contains("edges of the distinctive")), "{content:?}");
     assert_windows_whole(&motion, &content);

@@ -64,6 +64,11 @@ pub(crate) fn expand(
     let once: f64 = energy.iter().zip(forbidden).filter(|(_, gone)| !**gone).map(|(e, _)| e).sum();
     let loop_energy: Vec<f64> =
         loops.iter().map(|l| energy[l.range.clone()].iter().sum()).collect();
+    // Protected frames of each loop (a loop into a protected segment's edge): they replay at
+    // speed 1, so the slack falls on the replays' other frames only (see `fitted`).
+    let loop_protected: Vec<usize> =
+        loops.iter().map(|l| protected[l.range.clone()].iter().filter(|p| **p).count()).collect();
+    let fit = Fit { loops: &loops, protected: &loop_protected, common, base_common, slack };
     let mean_energy = energy.iter().map(|e| e.abs()).sum::<f64>() / energy.len().max(1) as f64;
     let solve = |lambda: f64| -> Result<Option<(Counts, f64)>, PlanError> {
         // Extra frames collect or avoid energy too: slack away from the wanted count costs
@@ -93,12 +98,12 @@ pub(crate) fn expand(
         );
         let mut cap = config.max_replays;
         loop {
-            let wide = knapsack(&loops, &prices, cap, low, high, wanted).map(|c| {
+            let wide = fit.fitted(&prices, cap, (low, high), wanted, false).map(|c| {
                 let mean = mean_of(&c);
                 (c, mean)
             });
             let narrow = (tight.0 <= tight.1)
-                .then(|| knapsack(&loops, &prices, cap, tight.0, tight.1, wanted))
+                .then(|| fit.fitted(&prices, cap, tight, wanted, true))
                 .flatten()
                 .map(|c| {
                     let mean = mean_of(&c);
@@ -258,6 +263,62 @@ struct Prices<'a> {
     slack: f64,
 }
 
+/// The loops of an expansion with what bounds their replays: `common` output frames (the
+/// target less the protected frames that play once) are played from `base_common` common frames
+/// of the first pass and the replays, within `slack` of speed 1.
+struct Fit<'a> {
+    loops: &'a [Loop],
+    /// Protected frames per loop.
+    protected: &'a [usize],
+    common: usize,
+    base_common: usize,
+    slack: f64,
+}
+
+impl Fit<'_> {
+    /// Replay counts whose extra frames lie in `bounds` and whose common frames can fill the
+    /// target within the slack (with `replays_only`, the replays' common frames alone, so that
+    /// the first pass plays at speed 1): a loop's protected frames replay at speed 1, so q of
+    /// them leave q fewer output frames to q fewer common ones, which moves the allowed extra
+    /// frames in by about `slack * q` at both ends. The knapsack is solved again within the
+    /// narrowed bounds until its counts fit (at most [`FIT_ROUNDS`] times); loops without
+    /// protected frames fit at once.
+    fn fitted(
+        &self,
+        prices: &Prices<'_>,
+        cap: usize,
+        (low, high): (usize, usize),
+        wanted: usize,
+        replays_only: bool,
+    ) -> Option<Vec<usize>> {
+        let first_pass = if replays_only { 0 } else { self.base_common };
+        let (mut from, mut to) = (low, high);
+        for _ in 0..FIT_ROUNDS {
+            let counts = knapsack(self.loops, prices, cap, from, to, wanted)?;
+            let sum = |per: &dyn Fn(usize) -> usize| -> usize {
+                counts.iter().enumerate().map(|(l, &m)| m * per(l)).sum()
+            };
+            let extra = sum(&|l| self.loops[l].range.len());
+            let replayed_protected = sum(&|l| self.protected[l]);
+            let output =
+                (first_pass + self.common - self.base_common).checked_sub(replayed_protected)?;
+            let input = (first_pass + extra).checked_sub(replayed_protected)?;
+            if output > 0 && (input as f64 / output as f64 - 1.0).abs() <= self.slack + 1e-9 {
+                return Some(counts);
+            }
+            let margin = (self.slack * replayed_protected as f64).ceil() as usize + 1;
+            (from, to) = (low + margin, high.saturating_sub(margin));
+            if from > to {
+                return None;
+            }
+        }
+        None
+    }
+}
+
+/// Knapsack solves per [`Fit::fitted`] call.
+const FIT_ROUNDS: usize = 4;
+
 /// Replay counts reaching `low..=high` extra frames at least cost, or `None`.
 fn knapsack(
     loops: &[Loop],
@@ -349,6 +410,28 @@ mod tests {
         let kept = Protection::new(50, &protected, &keep, &[]).unwrap();
         let blocked = loop_blocked(&kept, 5);
         assert!((44..50).all(|f| blocked[f]));
+    }
+
+    #[test]
+    fn replays_of_protected_edges_leave_the_slack_to_the_common_frames() {
+        // 100 common output frames from 50 of the first pass and the replays, within 5%: a
+        // 15-frame loop with 10 protected frames replayed 3 times reaches the knapsack's lower
+        // bound (45 extra frames), but its 30 protected frames play at speed 1 and leave 65
+        // common frames for 70 output frames (0.93). A dear 5-frame loop makes 50 extra frames.
+        let loops = [Loop { range: 0..15, cost: 0.1 }, Loop { range: 20..25, cost: 10.0 }];
+        let energy = [0.0, 0.0];
+        let prices = Prices { lambda: 0.0, energy: &energy, slack: 0.1 };
+        let fit =
+            Fit { loops: &loops, protected: &[10, 0], common: 100, base_common: 50, slack: 0.05 };
+        assert_eq!(knapsack(&loops, &prices, 3, 45, 55, 50), Some(vec![3, 0]));
+        assert_eq!(fit.fitted(&prices, 3, (45, 55), 50, false), Some(vec![3, 1]));
+        // Without the dear loop nothing fits.
+        let fit = Fit { loops: &loops[..1], ..fit };
+        assert_eq!(fit.fitted(&prices, 3, (45, 55), 50, false), None);
+        // Replays without protected frames fit as the knapsack found them.
+        let fit =
+            Fit { loops: &loops, protected: &[0, 0], common: 100, base_common: 50, slack: 0.05 };
+        assert_eq!(fit.fitted(&prices, 3, (45, 55), 50, false), Some(vec![3, 0]));
     }
 
     #[test]
