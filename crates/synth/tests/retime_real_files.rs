@@ -205,8 +205,9 @@ fn an_expansion_that_plays_too_slowly_is_checked_too() {
 #[test]
 fn the_content_methods_patch_fallback_is_checked_for_speed_too() {
     let test = "the_content_methods_patch_fallback_is_checked_for_speed_too";
-    let Some(path) = mosum_testdata::bvh_file(test, "formats/bvh_example.bvh") else { return };
-    // 2.5 s: no loop over its common material has a good cut point.
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/bvh_test3.bvh") else { return };
+    // 25 frames: no loop over its common material has a good cut point, and none of the
+    // clip is long enough to fill the target (formats/bvh_example, 2.5 s, now has one).
     let motion = load(&path);
     let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::default());
     let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
@@ -449,6 +450,26 @@ fn an_expansion_without_common_loops_loops_into_the_window_edges_and_plays_each_
     let plays: Vec<usize> = windows.iter().map(|&w| plays_through(&times, w)).collect();
     assert!(plays.iter().all(|&p| p == 1), "{plays:?}");
     assert_windows_whole(&motion, &content);
+}
+
+/// formats/test_freebvh (69 frames at 30 fps, a walk out and back) at 2x: its loops, in the
+/// common material and into the windows' edges, are of 30, 32 and 39 frames, and no number of
+/// replays of any lands on the 138 frames within the 5% slack (measured here), so the clip went
+/// to patch synthesis, which showed each distinctive window 3 times. Planned again with loops
+/// chosen to fill it, it keeps its content plan and plays each window whole once.
+#[test]
+fn a_short_expansion_whose_loops_miss_the_length_fills_it_with_other_loops() {
+    let test = "a_short_expansion_whose_loops_miss_the_length_fills_it_with_other_loops";
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/test_freebvh.bvh") else { return };
+    let motion = load(&path);
+    let result = content_at_2x(&motion);
+    assert!(result.fallback.is_none(), "{:?}", result.fallback);
+    let content = result.content.expect("a content-aware plan");
+    let times = content.plan.time_map().times().to_vec();
+    let windows = window_ranges(&motion);
+    assert!(!windows.is_empty());
+    let plays: Vec<usize> = windows.iter().map(|&w| plays_through(&times, w)).collect();
+    assert!(plays.iter().all(|&p| p == 1), "{plays:?}");
 }
 
 /// Seconds 24-36 of cmu/01_03 (120 fps) at 0.5x: its summary plan's estimate is 1.03 of the

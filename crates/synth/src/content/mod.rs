@@ -733,9 +733,27 @@ pub(crate) fn retime_content(
     // whole-run attempts at the default cut points and the last resort are tried (a 20,000-frame
     // clip at 120 fps, 5,000 x 2,500 cells, took 30 s with the nine attempts of that time).
     let last = attempts.len() - 1;
-    let attempts =
-        attempts.iter().enumerate().filter(|&(index, _)| !large || [0, 2, last].contains(&index));
-    for (_, &(ranges, plan_config)) in attempts {
+    // An expansion that none of them can plan (a clip of a few seconds whose loops cannot land
+    // on the target within the speed slack) tries them again with loops chosen to fill it
+    // (`PlanConfig::fill_loops`) before the clip goes to patch synthesis.
+    let filled: Vec<PlanConfig> = if target > frames {
+        attempts.iter().map(|(_, c)| PlanConfig { fill_loops: true, ..(*c).clone() }).collect()
+    } else {
+        Vec::new()
+    };
+    let filled_attempts: Vec<(&[ScoredRange], &PlanConfig)> =
+        attempts.iter().zip(&filled).map(|(&(ranges, _), c)| (ranges, c)).collect();
+    let phases = [attempts.as_slice(), filled_attempts.as_slice()];
+    let attempts = phases.iter().enumerate().flat_map(|(phase, list)| {
+        list.iter()
+            .enumerate()
+            .filter(|&(index, _)| !large || [0, 2, last].contains(&index))
+            .map(move |(_, attempt)| (phase, attempt))
+    });
+    for (phase, &(ranges, plan_config)) in attempts {
+        if phase > 0 && best.is_some() {
+            break;
+        }
         match plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config) {
             Ok(plan) => {
                 let kept = unique_kept(&plan);

@@ -70,6 +70,12 @@ pub struct PlanConfig {
     /// changes nothing). A stretch of common material without a good cut point gets a loop of
     /// at least 1 s, twice `min_run_secs` and this.
     pub min_loop_secs: f64,
+    /// Expansions: when the loops found cannot land on the target within the speed slack
+    /// (a clip of a few seconds has one or two, and the cheapest one's length rarely fits),
+    /// plan again with, in each stretch that no loop may leave, the cheapest loop whose replays
+    /// alone can, whatever its cost. Off by default; the content method turns it on when no
+    /// other plan of a clip exists.
+    pub fill_loops: bool,
     /// Expansions: how often one loop may be replayed. Raised automatically (and reported) when
     /// the target cannot be reached otherwise, e.g. for 10x.
     pub max_replays: usize,
@@ -122,6 +128,7 @@ impl Default for PlanConfig {
             min_run_secs: 0.5,
             max_speed_slack: 0.05,
             min_loop_secs: 0.0,
+            fill_loops: false,
             max_replays: 2,
             loop_overlap_secs: 0.0,
             blend_min_secs: 1.0 / 3.0,

@@ -9,7 +9,10 @@
 //! replayed by one loop and the loops cover as much common material as possible. How often each plays is a bounded
 //! knapsack over the extra frames e: loop l played m <= cap times adds m * len_l frames at cost
 //! `c_l * m (m + 1) / 2` (each replay dearer than the last, so many loops play once before one
-//! plays twice); e must land within the speed slack of the target. The cap starts at
+//! plays twice); e must land within the speed slack of the target (a loop's protected edge
+//! frames replay at speed 1, so the replays' other frames take the slack: [`Fit`]). Loops that
+//! cannot land on it give way, with `fill_loops`, to the cheapest loop in each stretch whose
+//! replays alone can. The cap starts at
 //! `max_replays` and rises only when the disjoint loops cannot reach the target (large factors).
 //! Complexity: O(loops * E * cap) for E extra frames (10x of 1100 frames: about 5 M steps).
 
@@ -50,82 +53,110 @@ pub(crate) fn expand(
     let high = ((common as f64 * (1.0 + slack)).floor() as usize).saturating_sub(base_common);
     let wanted = common - base_common;
     let blocked = loop_blocked(protection, context.frames.loop_overlap);
-    let loops = if high > 0 { choose_loops(context, &blocked, forbidden, config) } else { vec![] };
+    // Whether replays of `range` alone can land on the target within the slack (see `Fit`).
+    let fills = |range: &Range<usize>| {
+        let q = protected[range.clone()].iter().filter(|p| **p).count();
+        let alone = [range.len()];
+        let fit = Fit { loops: &[], protected: &[q], common, base_common, slack };
+        (1..=high / range.len().max(1)).any(|m| fit.fits(&alone, &[m], false))
+    };
+    let mut loops =
+        if high > 0 { choose_loops(context, &blocked, forbidden, config) } else { vec![] };
     if low > 0 && loops.is_empty() {
         return Err(PlanError::Infeasible {
             target,
             reason: "no loop over common material has a good cut point".into(),
         });
     }
-    let shortest = loops.iter().map(|l| l.range.len()).min().unwrap_or(1);
-    // The clip plays once (its energy) and each replay adds its loop's energy: the speed
-    // balance (see `balance`) prices that energy so that the mean stays near the source's.
-    let energy = &context.energy;
-    let once: f64 = energy.iter().zip(forbidden).filter(|(_, gone)| !**gone).map(|(e, _)| e).sum();
-    let loop_energy: Vec<f64> =
-        loops.iter().map(|l| energy[l.range.clone()].iter().sum()).collect();
-    // Protected frames of each loop (a loop into a protected segment's edge): they replay at
-    // speed 1, so the slack falls on the replays' other frames only (see `fitted`).
-    let loop_protected: Vec<usize> =
-        loops.iter().map(|l| protected[l.range.clone()].iter().filter(|p| **p).count()).collect();
-    let fit = Fit { loops: &loops, protected: &loop_protected, common, base_common, slack };
-    let mean_energy = energy.iter().map(|e| e.abs()).sum::<f64>() / energy.len().max(1) as f64;
-    let solve = |lambda: f64| -> Result<Option<(Counts, f64)>, PlanError> {
-        // Extra frames collect or avoid energy too: slack away from the wanted count costs
-        // the mean energy a frame could bring.
-        let prices = Prices {
-            lambda,
-            energy: &loop_energy,
-            slack: config.weights.slack + lambda.abs() * mean_energy,
-        };
-        let mean_of = |counts: &[usize]| {
-            let (mut sum, mut frames) = (once, playable as f64);
-            for ((l, &m), e) in loops.iter().zip(counts).zip(&loop_energy) {
-                sum += m as f64 * e;
-                frames += (m * l.range.len()) as f64;
-            }
-            sum / frames.max(1.0) - (config.speed_target - 1.0)
-        };
-        // Replays that can take the slack alone leave the first pass at speed 1 (every source
-        // window then plays once exactly; see `slack`): their tighter bounds are preferred
-        // unless the wider ones balance the speed better by more than half the tolerance.
-        // *Measured here* (2x content): cmu/01_03 coverage 0.96 -> 1.00 and joint speed 0.88
-        // -> 0.95, formats/Jackson coverage 0.93 -> 0.95; 2x patch: cmu_salsa_10 coverage 0.92
-        // -> 1.00.
-        let tight = (
-            ((wanted as f64 / (1.0 + slack)).ceil() as usize).max(low),
-            ((wanted as f64 / (1.0 - slack)).floor() as usize).min(high),
-        );
-        let mut cap = config.max_replays;
-        loop {
-            let wide = fit.fitted(&prices, cap, (low, high), wanted, false).map(|c| {
-                let mean = mean_of(&c);
-                (c, mean)
-            });
-            let narrow = (tight.0 <= tight.1)
-                .then(|| fit.fitted(&prices, cap, tight, wanted, true))
-                .flatten()
-                .map(|c| {
+    // Replay counts of `loops` (balanced for speed) and the replay cap they needed.
+    let replays = |loops: &[Loop]| -> Result<Option<Counts>, PlanError> {
+        let shortest = loops.iter().map(|l| l.range.len()).min().unwrap_or(1);
+        // The clip plays once (its energy) and each replay adds its loop's energy: the speed
+        // balance (see `balance`) prices that energy so that the mean stays near the source's.
+        let energy = &context.energy;
+        let once: f64 =
+            energy.iter().zip(forbidden).filter(|(_, gone)| !**gone).map(|(e, _)| e).sum();
+        let loop_energy: Vec<f64> =
+            loops.iter().map(|l| energy[l.range.clone()].iter().sum()).collect();
+        // Protected frames of each loop (a loop into a protected segment's edge): they replay at
+        // speed 1, so the slack falls on the replays' other frames only (see `fitted`).
+        let loop_protected: Vec<usize> = loops
+            .iter()
+            .map(|l| protected[l.range.clone()].iter().filter(|p| **p).count())
+            .collect();
+        let fit = Fit { loops, protected: &loop_protected, common, base_common, slack };
+        let mean_energy = energy.iter().map(|e| e.abs()).sum::<f64>() / energy.len().max(1) as f64;
+        let solve = |lambda: f64| -> Result<Option<(Counts, f64)>, PlanError> {
+            // Extra frames collect or avoid energy too: slack away from the wanted count costs
+            // the mean energy a frame could bring.
+            let prices = Prices {
+                lambda,
+                energy: &loop_energy,
+                slack: config.weights.slack + lambda.abs() * mean_energy,
+            };
+            let mean_of = |counts: &[usize]| {
+                let (mut sum, mut frames) = (once, playable as f64);
+                for ((l, &m), e) in loops.iter().zip(counts).zip(&loop_energy) {
+                    sum += m as f64 * e;
+                    frames += (m * l.range.len()) as f64;
+                }
+                sum / frames.max(1.0) - (config.speed_target - 1.0)
+            };
+            // Replays that can take the slack alone leave the first pass at speed 1 (every source
+            // window then plays once exactly; see `slack`): their tighter bounds are preferred
+            // unless the wider ones balance the speed better by more than half the tolerance.
+            // *Measured here* (2x content): cmu/01_03 coverage 0.96 -> 1.00 and joint speed 0.88
+            // -> 0.95, formats/Jackson coverage 0.93 -> 0.95; 2x patch: cmu_salsa_10 coverage 0.92
+            // -> 1.00.
+            let tight = (
+                ((wanted as f64 / (1.0 + slack)).ceil() as usize).max(low),
+                ((wanted as f64 / (1.0 - slack)).floor() as usize).min(high),
+            );
+            let mut cap = config.max_replays;
+            loop {
+                let wide = fit.fitted(&prices, cap, (low, high), wanted, false).map(|c| {
                     let mean = mean_of(&c);
                     (c, mean)
                 });
-            let found = match (narrow, wide) {
-                (Some(n), Some(w)) if n.1.abs() > w.1.abs() + 0.5 * config.speed_tolerance => {
-                    Some(w)
+                let narrow = (tight.0 <= tight.1)
+                    .then(|| fit.fitted(&prices, cap, tight, wanted, true))
+                    .flatten()
+                    .map(|c| {
+                        let mean = mean_of(&c);
+                        (c, mean)
+                    });
+                let found = match (narrow, wide) {
+                    (Some(n), Some(w)) if n.1.abs() > w.1.abs() + 0.5 * config.speed_tolerance => {
+                        Some(w)
+                    }
+                    (Some(n), _) => Some(n),
+                    (None, w) => w,
+                };
+                if let Some((counts, mean)) = found {
+                    return Ok(Some(((counts, cap), mean)));
                 }
-                (Some(n), _) => Some(n),
-                (None, w) => w,
-            };
-            if let Some((counts, mean)) = found {
-                return Ok(Some(((counts, cap), mean)));
+                if cap * shortest > high + shortest {
+                    return Ok(None);
+                }
+                cap += 1;
             }
-            if cap * shortest > high + shortest {
-                return Ok(None);
-            }
-            cap += 1;
-        }
+        };
+        balance::balanced(0.0, config.speed_tolerance, solve)
     };
-    let Some((counts, cap)) = balance::balanced(0.0, config.speed_tolerance, solve)? else {
+    let mut found = replays(&loops)?;
+    // Loops that cannot land on the target within the slack (a short clip has one or two, and
+    // the cheapest one's length rarely fits: formats/test_freebvh, 69 frames at 2x, had loops of
+    // 30, 32 and 39 frames, a third of them protected edge frames that replay at speed 1, and
+    // fell back to patch synthesis) give way, with `fill_loops`, to the cheapest in each
+    // stretch whose replays alone can.
+    if found.is_none() && high > 0 && config.fill_loops {
+        let filling = filling_loops(context, &blocked, forbidden, config, &fills);
+        if !filling.is_empty() {
+            found = replays(&filling)?;
+            loops = filling;
+        }
+    }
+    let Some((counts, cap)) = found else {
         return Err(PlanError::Infeasible {
             target,
             reason: "the loops cannot add up to the target".into(),
@@ -155,24 +186,16 @@ fn choose_loops(
     forbidden: &[bool],
     config: &PlanConfig,
 ) -> Vec<Loop> {
-    let w = &config.weights;
     let costs = &context.costs;
-    let mut blocked = vec![0usize; context.num_frames + 1];
-    for f in 0..context.num_frames {
-        blocked[f + 1] = blocked[f] + usize::from(protected[f] || forbidden[f]);
-    }
-    // One replay of `range`, whose cut (from its end back to its start) costs `cut`.
-    let cost_of = |range: &Range<usize>, cut: f32| {
-        w.transition * costs.normalized(cut)
-            + w.seam
-            + w.stage * context.stage_distance(range.end, range.start)
-            + w.excursion * context.excursion(range.start, range.end, range.clone())
-    };
+    let blocked = blocked_prefix(context, protected, forbidden);
     let mut all: Vec<Loop> = costs
         .candidates()
         .iter()
         .filter(|c| c.to - c.from >= context.frames.min_loop && blocked[c.to] == blocked[c.from])
-        .map(|c| Loop { range: c.from..c.to, cost: cost_of(&(c.from..c.to), c.cost) })
+        .map(|c| Loop {
+            range: c.from..c.to,
+            cost: loop_cost(context, config, &(c.from..c.to), c.cost),
+        })
         .collect();
     // Stretches without a good cut point get their cheapest loop: any loop when the clip has
     // no other, else only one within FALLBACK_MAX_NORMALIZED of the threshold.
@@ -181,10 +204,10 @@ fn choose_loops(
         if all.iter().any(|l| l.range.start >= stretch.start && l.range.end <= stretch.end) {
             continue;
         }
-        let Some(range) = cheapest_loop(context, &stretch) else { continue };
+        let Some(range) = cheapest_loop(context, &stretch, &|_| true) else { continue };
         let cut = context.cut_cost(range.start, range.end);
         if none_yet || costs.normalized(cut) <= FALLBACK_MAX_NORMALIZED {
-            all.push(Loop { cost: cost_of(&range, cut), range });
+            all.push(Loop { cost: loop_cost(context, config, &range, cut), range });
         }
     }
     // Weighted interval scheduling: the disjoint set of largest total len / (1 + cost), so the
@@ -214,6 +237,45 @@ fn choose_loops(
     taken
 }
 
+/// For loops whose replays cannot land on the target within the slack: in each stretch that
+/// no loop may leave, the cheapest loop whose replays alone can (`fills`), whatever its cost.
+fn filling_loops(
+    context: &Context,
+    protected: &[bool],
+    forbidden: &[bool],
+    config: &PlanConfig,
+    fills: &dyn Fn(&Range<usize>) -> bool,
+) -> Vec<Loop> {
+    let blocked = blocked_prefix(context, protected, forbidden);
+    free_stretches(&blocked)
+        .iter()
+        .filter_map(|stretch| cheapest_loop(context, stretch, fills))
+        .map(|range| {
+            let cut = context.cut_cost(range.start, range.end);
+            Loop { cost: loop_cost(context, config, &range, cut), range }
+        })
+        .collect()
+}
+
+/// Prefix count of the frames that are `protected` (no loop may hold them) or `forbidden`;
+/// length num_frames + 1.
+fn blocked_prefix(context: &Context, protected: &[bool], forbidden: &[bool]) -> Vec<usize> {
+    let mut blocked = vec![0usize; context.num_frames + 1];
+    for f in 0..context.num_frames {
+        blocked[f + 1] = blocked[f] + usize::from(protected[f] || forbidden[f]);
+    }
+    blocked
+}
+
+/// Cost of one replay of `range`, whose cut (from its end back to its start) costs `cut`.
+fn loop_cost(context: &Context, config: &PlanConfig, range: &Range<usize>, cut: f32) -> f64 {
+    let w = &config.weights;
+    w.transition * context.costs.normalized(cut)
+        + w.seam
+        + w.stage * context.stage_distance(range.end, range.start)
+        + w.excursion * context.excursion(range.start, range.end, range.clone())
+}
+
 /// Maximal stretches of frames that are neither protected nor forbidden, from the prefix count
 /// `blocked` of those that are.
 fn free_stretches(blocked: &[usize]) -> Vec<Range<usize>> {
@@ -234,7 +296,11 @@ const MAX_LOOP_GRID: usize = 400;
 /// a loop of their own they are never repeated, which left the whole expansion to replay one
 /// calm stretch many times (cmu_martial_04 at 2x: one 1 s loop played 10 times) or, with no
 /// loop at all, fell back to patch synthesis. The knapsack still prices the loop by its cost.
-fn cheapest_loop(context: &Context, stretch: &Range<usize>) -> Option<Range<usize>> {
+fn cheapest_loop(
+    context: &Context,
+    stretch: &Range<usize>,
+    allowed: &dyn Fn(&Range<usize>) -> bool,
+) -> Option<Range<usize>> {
     let run = context.frames.min_run;
     // Twice the shortest run and at least 1 s: a loop is mostly its own blend below that
     // (pirouette at 2x: a 0.5 s loop replayed 11 times, every frame of it blended).
@@ -245,7 +311,7 @@ fn cheapest_loop(context: &Context, stretch: &Range<usize>) -> Option<Range<usiz
     let step = stretch.len().div_ceil(MAX_LOOP_GRID).max(1);
     let mut best: Option<(f32, Range<usize>)> = None;
     for i in (stretch.start..=stretch.end - shortest).step_by(step) {
-        for j in (i + shortest..=stretch.end).step_by(step) {
+        for j in (i + shortest..=stretch.end).step_by(step).filter(|&j| allowed(&(i..j))) {
             let cost = context.cut_cost(i, j.min(context.num_frames - 1));
             if best.as_ref().is_none_or(|(c, _)| cost < *c) {
                 best = Some((cost, i..j));
@@ -291,21 +357,15 @@ impl Fit<'_> {
         wanted: usize,
         replays_only: bool,
     ) -> Option<Vec<usize>> {
-        let first_pass = if replays_only { 0 } else { self.base_common };
         let (mut from, mut to) = (low, high);
         for _ in 0..FIT_ROUNDS {
             let counts = knapsack(self.loops, prices, cap, from, to, wanted)?;
-            let sum = |per: &dyn Fn(usize) -> usize| -> usize {
-                counts.iter().enumerate().map(|(l, &m)| m * per(l)).sum()
-            };
-            let extra = sum(&|l| self.loops[l].range.len());
-            let replayed_protected = sum(&|l| self.protected[l]);
-            let output =
-                (first_pass + self.common - self.base_common).checked_sub(replayed_protected)?;
-            let input = (first_pass + extra).checked_sub(replayed_protected)?;
-            if output > 0 && (input as f64 / output as f64 - 1.0).abs() <= self.slack + 1e-9 {
+            let lengths: Vec<usize> = self.loops.iter().map(|l| l.range.len()).collect();
+            if self.fits(&lengths, &counts, replays_only) {
                 return Some(counts);
             }
+            let replayed_protected: usize =
+                counts.iter().zip(self.protected).map(|(m, q)| m * q).sum();
             let margin = (self.slack * replayed_protected as f64).ceil() as usize + 1;
             (from, to) = (low + margin, high.saturating_sub(margin));
             if from > to {
@@ -313,6 +373,26 @@ impl Fit<'_> {
             }
         }
         None
+    }
+
+    /// Whether loops of `lengths` replayed `counts` times (their protected frames from
+    /// `self.protected`) land on the target within the slack, all common frames sharing it or,
+    /// with `replays_only`, the replays' alone.
+    fn fits(&self, lengths: &[usize], counts: &[usize], replays_only: bool) -> bool {
+        let sum = |per: &dyn Fn(usize) -> usize| -> usize {
+            counts.iter().enumerate().map(|(l, &m)| m * per(l)).sum()
+        };
+        let extra = sum(&|l| lengths[l]);
+        let replayed_protected = sum(&|l| self.protected[l]);
+        let first_pass = if replays_only { 0 } else { self.base_common };
+        let output = (first_pass + self.common - self.base_common).checked_sub(replayed_protected);
+        let input = (first_pass + extra).checked_sub(replayed_protected);
+        match (input, output) {
+            (Some(input), Some(output)) if output > 0 => {
+                (input as f64 / output as f64 - 1.0).abs() <= self.slack + 1e-9
+            }
+            _ => false,
+        }
     }
 }
 
@@ -435,6 +515,36 @@ mod tests {
     }
 
     #[test]
+    fn filling_loops_are_the_cheapest_that_fill_in_each_free_stretch() {
+        let f = fixture();
+        let input = PlanInput {
+            motion: &f.motion,
+            uniqueness: &f.uniqueness,
+            protected: &f.protected,
+            keep: &[],
+            drop: &[],
+            body: &f.body,
+            costs: None,
+        };
+        let context = Context::new(&input, &PlanConfig::default()).unwrap();
+        let protection = Protection::new(context.num_frames, &f.protected, &[], &[]).unwrap();
+        let blocked = protection.protected_mask();
+        let forbidden = vec![false; context.num_frames];
+        // Lengths that are multiples of 45 frames (1.5 s) fill, say.
+        let fills = |r: &Range<usize>| r.len() % 45 == 0;
+        let loops = filling_loops(&context, &blocked, &forbidden, &PlanConfig::default(), &fills);
+        let stretches = free_stretches(&blocked_prefix(&context, &blocked, &forbidden));
+        assert!(!loops.is_empty());
+        for l in &loops {
+            assert!(fills(&l.range), "{:?}", l.range);
+            let stretch = stretches.iter().find(|s| s.contains(&l.range.start)).unwrap();
+            assert!(l.range.end <= stretch.end && !blocked[l.range.clone()].contains(&true));
+            let best = cheapest_loop(&context, stretch, &fills).unwrap();
+            assert_eq!(best, l.range);
+        }
+    }
+
+    #[test]
     fn cheapest_loop_is_the_least_cost_pair_of_at_least_a_second() {
         let f = fixture();
         let input = PlanInput {
@@ -449,7 +559,7 @@ mod tests {
         let context = Context::new(&input, &PlanConfig::default()).unwrap();
         let shortest = (2 * context.frames.min_run).max(context.fps.round() as usize);
         let stretch = 100..100 + 3 * shortest;
-        let found = cheapest_loop(&context, &stretch).unwrap();
+        let found = cheapest_loop(&context, &stretch, &|_| true).unwrap();
         assert!(found.start >= stretch.start && found.end <= stretch.end, "{found:?}");
         assert!(found.len() >= shortest, "{found:?}");
         let cost = context.cut_cost(found.start, found.end);
@@ -458,7 +568,15 @@ mod tests {
                 assert!(cost <= context.cut_cost(i, j), "{i}..{j} is cheaper than {found:?}");
             }
         }
-        assert!(cheapest_loop(&context, &(100..100 + shortest - 1)).is_none());
+        assert!(cheapest_loop(&context, &(100..100 + shortest - 1), &|_| true).is_none());
+        // Restricted to lengths that are multiples of 7, it is the least cost pair of those.
+        let sevens = cheapest_loop(&context, &stretch, &|r| r.len() % 7 == 0).unwrap();
+        assert_eq!(sevens.len() % 7, 0, "{sevens:?}");
+        for i in stretch.start..=stretch.end - shortest {
+            for j in (i + shortest..=stretch.end).filter(|j| (j - i) % 7 == 0) {
+                assert!(context.cut_cost(sevens.start, sevens.end) <= context.cut_cost(i, j));
+            }
+        }
         let blocked: Vec<usize> = [0, 0, 1, 1, 1, 2, 2, 2, 2].to_vec();
         assert_eq!(free_stretches(&blocked), vec![0..1, 2..4, 5..8]);
     }
