@@ -27,7 +27,7 @@ use crate::content::{
 use crate::detail;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
-use crate::plan::{self, PlanConfig, PlanError, PlanInput};
+use crate::plan::{self, CostTables, PlanConfig, PlanError, PlanInput};
 use crate::resample;
 use crate::seam::{self, SeamConfig};
 use crate::speed_check::{self, Alternative, SpeedCheck, SpeedMeter};
@@ -350,6 +350,8 @@ fn synthesize(
     let source_contacts =
         Contacts::compute(motion, &meta.body, &meta.feet, &ContactConfig::default())?;
     let stats = SourceStats::measure(motion, &meta.body, &meta.feet, &source_contacts);
+    // Every plan drawn below outside the content method is of `internal` and its body.
+    let costs = CostTables::default();
     let post = Post {
         motion,
         internal,
@@ -359,6 +361,7 @@ fn synthesize(
         features: &features,
         stats: &stats,
         config,
+        costs: &costs,
     };
     let mut checked: Option<Finished> = None;
     let synthesized = match &config.method {
@@ -369,7 +372,9 @@ fn synthesize(
         }
         Method::Patch(patch_config) => {
             let planned = (patch_config.init == patch::PatchInit::Planned)
-                .then(|| planned_times(internal, &features.meta().body, internal_target, false))
+                .then(|| {
+                    planned_times(internal, &features.meta().body, internal_target, false, &costs)
+                })
                 .flatten();
             let first = synthesize_patch(
                 &features,
@@ -424,7 +429,7 @@ fn synthesize(
                 // 1), and the report says why.
                 Err(RetimeError::NoPlan(reason)) => {
                     let body = &features.meta().body;
-                    let planned = planned_times(internal, body, internal_target, false);
+                    let planned = planned_times(internal, body, internal_target, false, &costs);
                     let patch_config = PatchConfig::default();
                     let first = synthesize_patch(
                         &features,
@@ -488,6 +493,8 @@ struct Post<'a> {
     /// The clean-up's measures of the input, taken once for every candidate.
     stats: &'a SourceStats,
     config: &'a RetimeConfig,
+    /// Transition cost tables of `internal`, shared by every plan the run draws of it.
+    costs: &'a CostTables,
 }
 
 /// A synthesized result brought back to the input's frame time and cleaned up.
@@ -505,8 +512,9 @@ impl Post<'_> {
         synthesized: &Synthesized,
         mut watch: Option<&mut Stopwatch>,
     ) -> Result<Finished, RetimeError> {
-        let Post { motion, internal, stride, target, internal_target, features, stats, config } =
-            *self;
+        let Post {
+            motion, internal, stride, target, internal_target, features, stats, config, ..
+        } = *self;
         // Back to exactly `target` frames at the input's frame time.
         let last = internal_target.saturating_sub(1) as f64;
         let out_map = TimeMap::new((0..target).map(|j| (j as f64 / stride).min(last)).collect());
@@ -643,8 +651,14 @@ const PLANNED_MAX_SPEED_ERROR: f64 = 0.06;
 /// balanced towards the source's (`PlanConfig::speed_tolerance`), or a loop chain
 /// ([`plan::loop_chain`], and then `true`) when the clip's cut points allow no plan; `None`
 /// when neither exists.
-fn balanced_plan(motion: &Motion, body: &BodyFrame, target: usize) -> Option<(plan::Plan, bool)> {
-    balanced_plan_with(motion, body, target, &PlanConfig::default())
+/// `costs` are `motion`'s (see [`CostTables`]).
+fn balanced_plan(
+    motion: &Motion,
+    body: &BodyFrame,
+    target: usize,
+    costs: &CostTables,
+) -> Option<(plan::Plan, bool)> {
+    balanced_plan_with(motion, body, target, &PlanConfig::default(), costs)
 }
 
 /// [`balanced_plan`] with `config`.
@@ -653,8 +667,9 @@ fn balanced_plan_with(
     body: &BodyFrame,
     target: usize,
     config: &PlanConfig,
+    costs: &CostTables,
 ) -> Option<(plan::Plan, bool)> {
-    let input = PlanInput::bare(motion, body);
+    let input = PlanInput { costs: Some(costs), ..PlanInput::bare(motion, body) };
     let (plan, chain) = match plan::plan(&input, target, config) {
         Ok(plan) => (plan, false),
         // No loop plan at all (a clip of a few seconds, no good cut points): the clip once and
@@ -694,6 +709,7 @@ fn nearest_speed_plan(
     body: &BodyFrame,
     target: usize,
     first: Option<&plan::Plan>,
+    costs: &CostTables,
 ) -> Option<plan::Plan> {
     let error = |p: &plan::Plan| {
         if p.played_speed > 0.0 { p.played_speed.ln().abs() } else { f64::INFINITY }
@@ -703,7 +719,7 @@ fn nearest_speed_plan(
         return best;
     }
     for config in loose_plan_configs() {
-        if let Some((plan, _)) = balanced_plan_with(motion, body, target, &config) {
+        if let Some((plan, _)) = balanced_plan_with(motion, body, target, &config, costs) {
             if best.as_ref().is_none_or(|b| error(&plan) < error(b)) {
                 best = Some(plan);
             }
@@ -725,8 +741,9 @@ fn one_seam_plans(
     body: &BodyFrame,
     target: usize,
     tried: Option<&plan::Plan>,
+    costs: &CostTables,
 ) -> Vec<(plan::Plan, [&'static str; 2])> {
-    let input = PlanInput::bare(motion, body);
+    let input = PlanInput { costs: Some(costs), ..PlanInput::bare(motion, body) };
     let config = PlanConfig::default();
     let frames = motion.num_frames();
     let made = match target.cmp(&frames) {
@@ -757,6 +774,7 @@ fn planned_times(
     body: &BodyFrame,
     target: usize,
     summaries: bool,
+    costs: &CostTables,
 ) -> Option<Vec<f64>> {
     // Summaries start from the plain resample unless `summaries` (the speed check's other
     // initialization): from a balanced plan, 01_01 and cmu_salsa_10 at 0.5x came out at 0.89x
@@ -765,7 +783,7 @@ fn planned_times(
     if target < motion.num_frames() && !summaries {
         return None;
     }
-    let (plan, chain) = balanced_plan(motion, body, target)?;
+    let (plan, chain) = balanced_plan(motion, body, target, costs)?;
     ((plan.played_speed - 1.0).abs() <= PLANNED_MAX_SPEED_ERROR || chain)
         .then(|| plan.time_map().times().to_vec())
 }
@@ -925,7 +943,8 @@ fn speed_checked(
         let frames = post.internal.num_frames();
         let large = summary && frames.saturating_mul(post.internal_target) > SPEED_PLAN_MAX_CELLS;
         let balanced =
-            (!large).then(|| balanced_plan(post.internal, body, post.internal_target)).flatten();
+            (!large).then(|| balanced_plan(post.internal, body, post.internal_target, post.costs));
+        let balanced = balanced.flatten();
         let balanced_times = balanced
             .as_ref()
             .filter(|(plan, _)| (plan.played_speed - 1.0).abs() <= PLANNED_MAX_SPEED_ERROR)
@@ -964,9 +983,10 @@ fn speed_checked(
                 Alternative::Plan if large => continue,
                 Alternative::Plan => {
                     let (internal, target) = (post.internal, post.internal_target);
-                    let nearest =
-                        nearest_speed_plan(internal, body, target, balanced.as_ref().map(|p| &p.0));
-                    let others = one_seam_plans(internal, body, target, nearest.as_ref());
+                    let first = balanced.as_ref().map(|p| &p.0);
+                    let nearest = nearest_speed_plan(internal, body, target, first, post.costs);
+                    let others =
+                        one_seam_plans(internal, body, target, nearest.as_ref(), post.costs);
                     let names = [speed_check::PLAN_NAME, speed_check::RENDERED_PLAN_NAME];
                     let plans = nearest.map(|p| (p, names)).into_iter();
                     for (plan, [polished_name, rendered_name]) in plans.chain(others) {
