@@ -492,6 +492,21 @@ mod tests {
         assert!((44..50).all(|f| blocked[f]));
     }
 
+    /// The fixture (the demo, its figures protected) and its plan context at the defaults.
+    fn demo_context() -> (&'static crate::plan::tests::Fixture, Context) {
+        let f = fixture();
+        let input = PlanInput {
+            motion: &f.motion,
+            uniqueness: &f.uniqueness,
+            protected: &f.protected,
+            keep: &[],
+            drop: &[],
+            body: &f.body,
+            costs: None,
+        };
+        (f, Context::new(&input, &PlanConfig::default()).unwrap())
+    }
+
     #[test]
     fn replays_of_protected_edges_leave_the_slack_to_the_common_frames() {
         // 100 common output frames from 50 of the first pass and the replays, within 5%: a
@@ -516,17 +531,7 @@ mod tests {
 
     #[test]
     fn filling_loops_are_the_cheapest_that_fill_in_each_free_stretch() {
-        let f = fixture();
-        let input = PlanInput {
-            motion: &f.motion,
-            uniqueness: &f.uniqueness,
-            protected: &f.protected,
-            keep: &[],
-            drop: &[],
-            body: &f.body,
-            costs: None,
-        };
-        let context = Context::new(&input, &PlanConfig::default()).unwrap();
+        let (f, context) = demo_context();
         let protection = Protection::new(context.num_frames, &f.protected, &[], &[]).unwrap();
         let blocked = protection.protected_mask();
         let forbidden = vec![false; context.num_frames];
@@ -546,17 +551,7 @@ mod tests {
 
     #[test]
     fn cheapest_loop_is_the_least_cost_pair_of_at_least_a_second() {
-        let f = fixture();
-        let input = PlanInput {
-            motion: &f.motion,
-            uniqueness: &f.uniqueness,
-            protected: &f.protected,
-            keep: &[],
-            drop: &[],
-            body: &f.body,
-            costs: None,
-        };
-        let context = Context::new(&input, &PlanConfig::default()).unwrap();
+        let (_, context) = demo_context();
         let shortest = (2 * context.frames.min_run).max(context.fps.round() as usize);
         let stretch = 100..100 + 3 * shortest;
         let found = cheapest_loop(&context, &stretch, &|_| true).unwrap();
