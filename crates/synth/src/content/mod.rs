@@ -840,7 +840,7 @@ pub(crate) fn retime_content(
         // `SPEED_PLAN_MAX_CELLS`): they would be drawn for nothing.
         let measured = frames.saturating_mul(target) <= SPEED_PLAN_MAX_CELLS;
         if target > frames && measured && (plan.played_speed - 1.0).abs() > config.speed_goal {
-            let tier = protect::windows_only(&windows, frames);
+            let tier = &windows_tier;
             let whole = windows_played_whole(&plan, &windows, frames);
             let tried = LOOP_OVERLAP_SHARES.iter().enumerate().flat_map(|(stage, share)| {
                 configs.iter().flat_map(move |c| {
@@ -849,7 +849,7 @@ pub(crate) fn retime_content(
                 })
             });
             for (stage, overlapping) in tried {
-                let input = PlanInput { protected: &tier, ..input };
+                let input = PlanInput { protected: tier, ..input };
                 let Some(other) = feasible_plan(&input, target, &overlapping)? else { continue };
                 let times = other.time_map();
                 let known = other_plans.iter().any(|o: &OtherPlan| o.plan.time_map() == times);
