@@ -842,10 +842,16 @@ pub(crate) fn retime_content(
         if target > frames && measured && (plan.played_speed - 1.0).abs() > config.speed_goal {
             let tier = &windows_tier;
             let whole = windows_played_whole(&plan, &windows, frames);
-            let tried = LOOP_OVERLAP_SHARES.iter().enumerate().flat_map(|(stage, share)| {
-                configs.iter().flat_map(move |c| {
-                    [true, false]
-                        .map(|long_runs| (stage, overlap_config(c, config, *share, long_runs)))
+            // With runs a window long first (session 11's plans), then with loops a window
+            // long only, each a stage of its own: the speed check measures a stage only while
+            // none before it plays within the goal.
+            let stages = LOOP_OVERLAP_SHARES.len();
+            let tried = [true, false].into_iter().flat_map(|long_runs| {
+                LOOP_OVERLAP_SHARES.iter().enumerate().flat_map(move |(index, share)| {
+                    let stage = index + if long_runs { 0 } else { stages };
+                    configs
+                        .iter()
+                        .map(move |c| (stage, overlap_config(c, config, *share, long_runs)))
                 })
             });
             for (stage, overlapping) in tried {
