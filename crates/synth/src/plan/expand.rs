@@ -114,12 +114,13 @@ pub(crate) fn expand(
             );
             let mut cap = config.max_replays;
             loop {
-                let wide = fit.fitted(&prices, cap, (low, high), wanted, false).map(|c| {
+                let table = Replays::solve(loops, &prices, cap, high);
+                let wide = fit.fitted(&table, (low, high), wanted, false).map(|c| {
                     let mean = mean_of(&c);
                     (c, mean)
                 });
                 let narrow = (tight.0 <= tight.1)
-                    .then(|| fit.fitted(&prices, cap, tight, wanted, true))
+                    .then(|| fit.fitted(&table, tight, wanted, true))
                     .flatten()
                     .map(|c| {
                         let mean = mean_of(&c);
@@ -342,37 +343,20 @@ struct Fit<'a> {
 }
 
 impl Fit<'_> {
-    /// Replay counts whose extra frames lie in `bounds` and whose common frames can fill the
-    /// target within the slack (with `replays_only`, the replays' common frames alone, so that
-    /// the first pass plays at speed 1): a loop's protected frames replay at speed 1, so q of
-    /// them leave q fewer output frames to q fewer common ones, which moves the allowed extra
-    /// frames in by about `slack * q` at both ends. The knapsack is solved again within the
-    /// narrowed bounds until its counts fit (at most [`FIT_ROUNDS`] times); loops without
-    /// protected frames fit at once.
+    /// The cheapest replay counts of `table` (solved for these loops) whose extra frames lie
+    /// in `bounds` and whose common frames can fill the target within the slack (with
+    /// `replays_only`, the replays' common frames alone, so that the first pass plays at speed
+    /// 1): a loop's protected frames replay at speed 1, so q of them leave q fewer output frames
+    /// to q fewer common ones. Loops without protected frames fit at every count in the bounds.
     fn fitted(
         &self,
-        prices: &Prices<'_>,
-        cap: usize,
-        (low, high): (usize, usize),
+        table: &Replays,
+        bounds: (usize, usize),
         wanted: usize,
         replays_only: bool,
     ) -> Option<Vec<usize>> {
-        let (mut from, mut to) = (low, high);
-        for _ in 0..FIT_ROUNDS {
-            let counts = knapsack(self.loops, prices, cap, from, to, wanted)?;
-            let lengths: Vec<usize> = self.loops.iter().map(|l| l.range.len()).collect();
-            if self.fits(&lengths, &counts, replays_only) {
-                return Some(counts);
-            }
-            let replayed_protected: usize =
-                counts.iter().zip(self.protected).map(|(m, q)| m * q).sum();
-            let margin = (self.slack * replayed_protected as f64).ceil() as usize + 1;
-            (from, to) = (low + margin, high.saturating_sub(margin));
-            if from > to {
-                return None;
-            }
-        }
-        None
+        let lengths: Vec<usize> = self.loops.iter().map(|l| l.range.len()).collect();
+        table.cheapest(bounds, wanted, |counts| self.fits(&lengths, counts, replays_only))
     }
 
     /// Whether loops of `lengths` replayed `counts` times (their protected frames from
@@ -396,10 +380,74 @@ impl Fit<'_> {
     }
 }
 
-/// Knapsack solves per [`Fit::fitted`] call.
-const FIT_ROUNDS: usize = 4;
+/// The knapsack over the loops' replays: for every count of extra frames up to `high`, the
+/// least cost of reaching it and how often each loop replays for it.
+struct Replays<'a> {
+    loops: &'a [Loop],
+    /// Least cost per extra frames, `0..=high`.
+    best: Vec<f64>,
+    /// (loops, high + 1): replays of loop l in the cheapest way to e extra frames over loops
+    /// `0..=l`.
+    choice: Vec<u16>,
+    /// What each extra frame away from the wanted count costs.
+    slack_price: f64,
+}
+
+impl<'a> Replays<'a> {
+    fn solve(loops: &'a [Loop], prices: &Prices<'_>, cap: usize, high: usize) -> Replays<'a> {
+        let width = high + 1;
+        let mut best = vec![f64::INFINITY; width];
+        best[0] = 0.0;
+        let mut choice = vec![0u16; loops.len() * width];
+        for (index, l) in loops.iter().enumerate() {
+            let len = l.range.len();
+            let previous = best.clone();
+            for e in 0..width {
+                for m in 1..=cap.min(e / len) {
+                    let value = previous[e - m * len]
+                        + l.cost * (m * (m + 1) / 2) as f64
+                        + prices.lambda * prices.energy[index] * m as f64;
+                    if value < best[e] {
+                        best[e] = value;
+                        choice[index * width + e] = m as u16;
+                    }
+                }
+            }
+        }
+        Replays { loops, best, choice, slack_price: prices.slack }
+    }
+
+    /// Replays per loop of the cheapest way to `e` extra frames.
+    fn counts(&self, mut e: usize) -> Vec<usize> {
+        let width = self.best.len();
+        let mut counts = vec![0; self.loops.len()];
+        for index in (0..self.loops.len()).rev() {
+            let m = usize::from(self.choice[index * width + e]);
+            counts[index] = m;
+            e -= m * self.loops[index].range.len();
+        }
+        counts
+    }
+
+    /// The replay counts of least cost (plus the slack price away from `wanted`) with extra
+    /// frames in `low..=high` that `accept` takes, or `None`.
+    fn cheapest(
+        &self,
+        (low, high): (usize, usize),
+        wanted: usize,
+        accept: impl Fn(&[usize]) -> bool,
+    ) -> Option<Vec<usize>> {
+        let score = |e: usize| self.best[e] + self.slack_price * e.abs_diff(wanted) as f64;
+        let mut order: Vec<usize> =
+            (low..=high.min(self.best.len() - 1)).filter(|&e| self.best[e].is_finite()).collect();
+        // Stable: of equal scores the fewest extra frames first.
+        order.sort_by(|&a, &b| score(a).total_cmp(&score(b)));
+        order.into_iter().map(|e| self.counts(e)).find(|counts| accept(counts))
+    }
+}
 
 /// Replay counts reaching `low..=high` extra frames at least cost, or `None`.
+#[cfg(test)]
 fn knapsack(
     loops: &[Loop],
     prices: &Prices<'_>,
@@ -408,36 +456,7 @@ fn knapsack(
     high: usize,
     wanted: usize,
 ) -> Option<Vec<usize>> {
-    let width = high + 1;
-    let mut best = vec![f64::INFINITY; width];
-    best[0] = 0.0;
-    let mut choice = vec![0u16; loops.len() * width];
-    for (index, l) in loops.iter().enumerate() {
-        let len = l.range.len();
-        let previous = best.clone();
-        for e in 0..width {
-            for m in 1..=cap.min(e / len) {
-                let value = previous[e - m * len]
-                    + l.cost * (m * (m + 1) / 2) as f64
-                    + prices.lambda * prices.energy[index] * m as f64;
-                if value < best[e] {
-                    best[e] = value;
-                    choice[index * width + e] = m as u16;
-                }
-            }
-        }
-    }
-    let score = |e: usize| best[e] + prices.slack * e.abs_diff(wanted) as f64;
-    let mut e = (low..=high)
-        .filter(|&e| best[e].is_finite())
-        .min_by(|&a, &b| score(a).total_cmp(&score(b)))?;
-    let mut counts = vec![0; loops.len()];
-    for index in (0..loops.len()).rev() {
-        let m = usize::from(choice[index * width + e]);
-        counts[index] = m;
-        e -= m * loops[index].range.len();
-    }
-    Some(counts)
+    Replays::solve(loops, prices, cap, high).cheapest((low, high), wanted, |_| true)
 }
 
 /// The source once in order (skipping forbidden frames), each loop replayed `counts` times.
@@ -519,14 +538,17 @@ mod tests {
         let fit =
             Fit { loops: &loops, protected: &[10, 0], common: 100, base_common: 50, slack: 0.05 };
         assert_eq!(knapsack(&loops, &prices, 3, 45, 55, 50), Some(vec![3, 0]));
-        assert_eq!(fit.fitted(&prices, 3, (45, 55), 50, false), Some(vec![3, 1]));
+        let table = Replays::solve(&loops, &prices, 3, 55);
+        assert_eq!(fit.fitted(&table, (45, 55), 50, false), Some(vec![3, 1]));
         // Without the dear loop nothing fits.
         let fit = Fit { loops: &loops[..1], ..fit };
-        assert_eq!(fit.fitted(&prices, 3, (45, 55), 50, false), None);
+        let table = Replays::solve(&loops[..1], &prices, 3, 55);
+        assert_eq!(fit.fitted(&table, (45, 55), 50, false), None);
         // Replays without protected frames fit as the knapsack found them.
         let fit =
             Fit { loops: &loops, protected: &[0, 0], common: 100, base_common: 50, slack: 0.05 };
-        assert_eq!(fit.fitted(&prices, 3, (45, 55), 50, false), Some(vec![3, 0]));
+        let table = Replays::solve(&loops, &prices, 3, 55);
+        assert_eq!(fit.fitted(&table, (45, 55), 50, false), Some(vec![3, 0]));
     }
 
     #[test]
