@@ -112,7 +112,11 @@ pub(crate) fn expand(
                 ((wanted as f64 / (1.0 + slack)).ceil() as usize).max(low),
                 ((wanted as f64 / (1.0 - slack)).floor() as usize).min(high),
             );
-            let mut cap = config.max_replays;
+            // Below this cap even every loop replayed as often as allowed adds fewer than
+            // `low` frames: no solve can succeed (a 10x expansion of ballet solved 17 such
+            // tables per plan).
+            let all_loops: usize = loops.iter().map(|l| l.range.len()).sum();
+            let mut cap = config.max_replays.max(low.div_ceil(all_loops.max(1)));
             loop {
                 let table = Replays::solve(loops, &prices, cap, high);
                 let wide = fit.fitted(&table, (low, high), wanted, false).map(|c| {
