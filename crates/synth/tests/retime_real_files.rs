@@ -54,6 +54,17 @@ fn plays_through(times: &[f64], (start, end): (usize, usize)) -> usize {
     plays
 }
 
+/// The plan of `content` plays each of `windows` (frames of its synthesis rate) through exactly
+/// once.
+fn assert_each_plays_once(
+    content: &mosum_synth::content::ContentReport,
+    windows: &[(usize, usize)],
+) {
+    let map = content.plan.time_map();
+    let plays: Vec<usize> = windows.iter().map(|&w| plays_through(map.times(), w)).collect();
+    assert!(plays.iter().all(|&p| p == 1), "{plays:?}");
+}
+
 /// The distinctive 1 s windows of `motion`, (start, end) frames.
 fn window_ranges(motion: &Motion) -> Vec<(usize, usize)> {
     distinctive_windows(motion, &DistinctiveConfig::default())
@@ -445,10 +456,7 @@ fn an_expansion_without_common_loops_loops_into_the_window_edges_and_plays_each_
     let result = content_at_2x(&motion);
     let content = result.content.expect("a content-aware plan");
     eprintln!("relaxed: {:?}", content.relaxed);
-    let times = content.plan.time_map().times().to_vec();
-    let windows = windows_at_synthesis_rate(&motion);
-    let plays: Vec<usize> = windows.iter().map(|&w| plays_through(&times, w)).collect();
-    assert!(plays.iter().all(|&p| p == 1), "{plays:?}");
+    assert_each_plays_once(&content, &windows_at_synthesis_rate(&motion));
     assert_windows_whole(&motion, &content);
 }
 
@@ -465,11 +473,9 @@ fn a_short_expansion_whose_loops_miss_the_length_fills_it_with_other_loops() {
     let result = content_at_2x(&motion);
     assert!(result.fallback.is_none(), "{:?}", result.fallback);
     let content = result.content.expect("a content-aware plan");
-    let times = content.plan.time_map().times().to_vec();
     let windows = window_ranges(&motion);
     assert!(!windows.is_empty());
-    let plays: Vec<usize> = windows.iter().map(|&w| plays_through(&times, w)).collect();
-    assert!(plays.iter().all(|&p| p == 1), "{plays:?}");
+    assert_each_plays_once(&content, &windows);
 }
 
 /// Seconds 24-36 of cmu/01_03 (120 fps) at 0.5x: its summary plan's estimate is 1.03 of the

@@ -12,8 +12,8 @@
 //! plays twice); e must land within the speed slack of the target (a loop's protected edge
 //! frames replay at speed 1, so the replays' other frames take the slack: [`Fit`]). Loops that
 //! cannot land on it give way, with `fill_loops`, to the cheapest loop in each stretch whose
-//! replays alone can. The cap starts at
-//! `max_replays` and rises only when the disjoint loops cannot reach the target (large factors).
+//! replays alone can. The cap starts at `max_replays`, or at the least that lets the loops reach
+//! the target, and rises only when they cannot (large factors).
 //! Complexity: O(loops * E * cap) for E extra frames (10x of 1100 frames: about 5 M steps).
 
 use std::ops::Range;
@@ -56,9 +56,8 @@ pub(crate) fn expand(
     // Whether replays of `range` alone can land on the target within the slack (see `Fit`).
     let fills = |range: &Range<usize>| {
         let q = protected[range.clone()].iter().filter(|p| **p).count();
-        let alone = [range.len()];
-        let fit = Fit { loops: &[], protected: &[q], common, base_common, slack };
-        (1..=high / range.len().max(1)).any(|m| fit.fits(&alone, &[m], false))
+        let fit = Fit { lengths: &[range.len()], protected: &[q], common, base_common, slack };
+        (1..=high / range.len().max(1)).any(|m| fit.fits(&[m], false))
     };
     let mut loops =
         if high > 0 { choose_loops(context, &blocked, forbidden, config) } else { vec![] };
@@ -84,7 +83,8 @@ pub(crate) fn expand(
             .iter()
             .map(|l| protected[l.range.clone()].iter().filter(|p| **p).count())
             .collect();
-        let fit = Fit { loops, protected: &loop_protected, common, base_common, slack };
+        let lengths: Vec<usize> = loops.iter().map(|l| l.range.len()).collect();
+        let fit = Fit { lengths: &lengths, protected: &loop_protected, common, base_common, slack };
         let mean_energy = energy.iter().map(|e| e.abs()).sum::<f64>() / energy.len().max(1) as f64;
         let solve = |lambda: f64| -> Result<Option<(Counts, f64)>, PlanError> {
             // Extra frames collect or avoid energy too: slack away from the wanted count costs
@@ -338,7 +338,8 @@ struct Prices<'a> {
 /// target less the protected frames that play once) are played from `base_common` common frames
 /// of the first pass and the replays, within `slack` of speed 1.
 struct Fit<'a> {
-    loops: &'a [Loop],
+    /// Frames per loop.
+    lengths: &'a [usize],
     /// Protected frames per loop.
     protected: &'a [usize],
     common: usize,
@@ -359,18 +360,16 @@ impl Fit<'_> {
         wanted: usize,
         replays_only: bool,
     ) -> Option<Vec<usize>> {
-        let lengths: Vec<usize> = self.loops.iter().map(|l| l.range.len()).collect();
-        table.cheapest(bounds, wanted, |counts| self.fits(&lengths, counts, replays_only))
+        table.cheapest(bounds, wanted, |counts| self.fits(counts, replays_only))
     }
 
-    /// Whether loops of `lengths` replayed `counts` times (their protected frames from
-    /// `self.protected`) land on the target within the slack, all common frames sharing it or,
-    /// with `replays_only`, the replays' alone.
-    fn fits(&self, lengths: &[usize], counts: &[usize], replays_only: bool) -> bool {
+    /// Whether the loops replayed `counts` times land on the target within the slack, all
+    /// common frames sharing it or, with `replays_only`, the replays' alone.
+    fn fits(&self, counts: &[usize], replays_only: bool) -> bool {
         let sum = |per: &dyn Fn(usize) -> usize| -> usize {
             counts.iter().enumerate().map(|(l, &m)| m * per(l)).sum()
         };
-        let extra = sum(&|l| lengths[l]);
+        let extra = sum(&|l| self.lengths[l]);
         let replayed_protected = sum(&|l| self.protected[l]);
         let first_pass = if replays_only { 0 } else { self.base_common };
         let output = (first_pass + self.common - self.base_common).checked_sub(replayed_protected);
@@ -539,18 +538,28 @@ mod tests {
         let loops = [Loop { range: 0..15, cost: 0.1 }, Loop { range: 20..25, cost: 10.0 }];
         let energy = [0.0, 0.0];
         let prices = Prices { lambda: 0.0, energy: &energy, slack: 0.1 };
-        let fit =
-            Fit { loops: &loops, protected: &[10, 0], common: 100, base_common: 50, slack: 0.05 };
+        let fit = Fit {
+            lengths: &[15, 5],
+            protected: &[10, 0],
+            common: 100,
+            base_common: 50,
+            slack: 0.05,
+        };
         assert_eq!(knapsack(&loops, &prices, 3, 45, 55, 50), Some(vec![3, 0]));
         let table = Replays::solve(&loops, &prices, 3, 55);
         assert_eq!(fit.fitted(&table, (45, 55), 50, false), Some(vec![3, 1]));
         // Without the dear loop nothing fits.
-        let fit = Fit { loops: &loops[..1], ..fit };
+        let fit = Fit { lengths: &[15], protected: &[10], ..fit };
         let table = Replays::solve(&loops[..1], &prices, 3, 55);
         assert_eq!(fit.fitted(&table, (45, 55), 50, false), None);
         // Replays without protected frames fit as the knapsack found them.
-        let fit =
-            Fit { loops: &loops, protected: &[0, 0], common: 100, base_common: 50, slack: 0.05 };
+        let fit = Fit {
+            lengths: &[15, 5],
+            protected: &[0, 0],
+            common: 100,
+            base_common: 50,
+            slack: 0.05,
+        };
         let table = Replays::solve(&loops, &prices, 3, 55);
         assert_eq!(fit.fitted(&table, (45, 55), 50, false), Some(vec![3, 0]));
     }
