@@ -20,7 +20,7 @@ use crate::matching::WindowMatches;
 use crate::order::spearman;
 use crate::physical::{Measured, OwnRate, PhysicalMeasures};
 use crate::pose::PoseFeatures;
-use crate::report::{ClipInfo, Distinctive, DistinctiveWindow, Evaluation, Tiling};
+use crate::report::{ClipInfo, Distinctive, DistinctiveWindow, Evaluation, Span, Tiling};
 use crate::warp::TimeWarp;
 
 /// Evaluates `result` against its `source`; both must have the same skeleton topology (joint
@@ -121,6 +121,11 @@ pub fn evaluate(
         comparison_fps: fps,
         body_height: body.body_height,
         coverage: matches.coverage(None, config.coverage_threshold).unwrap_or(0.0),
+        uncovered: matches
+            .uncovered(config.coverage_threshold)
+            .into_iter()
+            .map(|r| Span { start_secs: r.start as f64 / fps, end_secs: r.end as f64 / fps })
+            .collect(),
         unique_coverage: matches.coverage(Some(&starts), config.coverage_threshold),
         distinctive: Distinctive::new(windows),
         local_diversity: local_diversity.mean().unwrap_or(f64::NAN),

@@ -47,4 +47,4 @@ pub use config::MetricsConfig;
 pub use error::{Clip, MetricsError};
 pub use evaluate::evaluate;
 pub use physical::{Comparison, OwnRate, PhysicalMeasures};
-pub use report::{ClipInfo, Distinctive, DistinctiveWindow, Evaluation, Tiling};
+pub use report::{ClipInfo, Distinctive, DistinctiveWindow, Evaluation, Span, Tiling};

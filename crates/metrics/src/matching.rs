@@ -81,6 +81,20 @@ impl WindowMatches {
         self.tracked.iter().map(|t| (t.start, t.appearances))
     }
 
+    /// The source frames of the windows whose best result window costs `threshold` or more,
+    /// as merged frame ranges in source order (a window starting at k spans k..k + n): the
+    /// parts of the source the result leaves out, at the comparison rate.
+    pub fn uncovered(&self, threshold: f64) -> Vec<std::ops::Range<usize>> {
+        let mut spans: Vec<std::ops::Range<usize>> = Vec::new();
+        for (k, _) in self.source_best.iter().enumerate().filter(|&(_, &c)| c >= threshold) {
+            match spans.last_mut() {
+                Some(last) if k <= last.end => last.end = k + self.n,
+                _ => spans.push(k..k + self.n),
+            }
+        }
+        spans
+    }
+
     /// Share of the source windows at `starts` (all windows when `None`) whose best result
     /// window costs less than `threshold`; `None` when there are none.
     pub fn coverage(&self, starts: Option<&[usize]>, threshold: f64) -> Option<f64> {
@@ -93,5 +107,22 @@ impl WindowMatches {
             }
         };
         (total > 0).then(|| hits as f64 / total as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uncovered_windows_merge_into_the_source_spans_they_cover() {
+        let mut matches = WindowMatches::new(3, 12, &[], 0.01);
+        // Ten windows of 3 frames over 12 frames: 2, 3 and 4 touch, 8 stands alone.
+        let costs = [0.0, 0.0, 0.5, 0.5, 0.2, 0.0, 0.0, 0.0, 0.9, 0.0];
+        matches.source_best = costs.to_vec();
+        assert_eq!(matches.uncovered(0.1), vec![2..7, 8..11]);
+        assert_eq!(matches.uncovered(0.3), vec![2..6, 8..11]);
+        assert!(matches.uncovered(1.0).is_empty());
+        assert_eq!(matches.coverage(None, 0.1), Some(0.6));
     }
 }

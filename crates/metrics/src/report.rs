@@ -49,6 +49,15 @@ pub struct DistinctiveWindow {
     pub appearances: usize,
 }
 
+/// A stretch of the source, seconds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Span {
+    /// Start, seconds.
+    pub start_secs: f64,
+    /// End, seconds.
+    pub end_secs: f64,
+}
+
 /// The distinctive windows of the source and how they fared.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Distinctive {
@@ -112,6 +121,9 @@ pub struct Evaluation {
     /// Share of the source's windows whose best result window costs below the coverage
     /// threshold (GANimator's coverage).
     pub coverage: f64,
+    /// The source stretches whose windows are not found in the result (merged, in source
+    /// order): what the coverage misses.
+    pub uncovered: Vec<Span>,
     /// The same over the source's distinctive windows; `None` when the source has none (shorter
     /// than two windows).
     pub unique_coverage: Option<f64>,
@@ -132,6 +144,25 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
+    /// The uncovered stretches as "a-b, c-d" (seconds), the first few and a count of the rest;
+    /// "none" when every window is found.
+    fn uncovered_list(&self) -> String {
+        const SHOWN: usize = 4;
+        if self.uncovered.is_empty() {
+            return "none".into();
+        }
+        let mut list: Vec<String> = self
+            .uncovered
+            .iter()
+            .take(SHOWN)
+            .map(|s| format!("{:.1}-{:.1}", s.start_secs, s.end_secs))
+            .collect();
+        if self.uncovered.len() > SHOWN {
+            list.push(format!("{} more", self.uncovered.len() - SHOWN));
+        }
+        list.join(", ")
+    }
+
     /// A Markdown table with one row per metric: metric, value, unit, meaning.
     pub fn table(&self) -> String {
         let c = &self.config;
@@ -183,6 +214,12 @@ impl Evaluation {
                     "source {window} windows found in the result (cost < {} bh)",
                     c.coverage_threshold
                 ),
+            ],
+            [
+                "not found".into(),
+                self.uncovered_list(),
+                "s".into(),
+                "source stretches whose windows the result does not hold".into(),
             ],
             [
                 "unique coverage".into(),

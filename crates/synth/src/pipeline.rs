@@ -1040,9 +1040,9 @@ const TURNED_CANDIDATES: usize = 3;
 /// root would leave the source's range, and added to `candidates` and `results` (those that
 /// turned). A clip that steps forward as it moves (a kata) but comes back too little to count
 /// as locomotion replays its travel in an expansion, and the in-place control squeezes that
-/// travel out of every frame, which slows the whole body down. *Measured here* (`mosum eval`, 2x by the patch method, joint speed
-/// over the source's): seconds 5-10 of cmu/cmu_martial_04 0.85 -> 0.96, every candidate before
-/// it between 0.53 and 0.85; as the default for every in-place expansion it also turned dances
+/// travel out of every frame, which slows the whole body down. *Measured here* (`mosum eval`,
+/// 2x by the patch method, joint speed over the source's): seconds 6.5-10.5 of
+/// cmu/cmu_martial_04 0.92 -> 0.97, every candidate before it between 0.52 and 0.92; as the default for every in-place expansion it also turned dances
 /// that kept their speed without it (cmu/002_05 at 2x faced away for most of the result).
 fn turned_round(
     post: &Post<'_>,

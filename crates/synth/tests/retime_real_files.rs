@@ -294,16 +294,17 @@ fn a_walk_expanded_turns_round_on_the_sources_floor_at_its_pace() {
     }
 }
 
-/// Seconds 5-10 of cmu/cmu_martial_04 (120 fps) step forward as they move but come back too
-/// little to count as locomotion: at 2x the in-place control of every patch candidate squeezes
-/// the replayed travel out (measured here: 0.53-0.85 of the source's joint speed). The check
-/// then finishes its candidates again turning round at the edge of the source's range, and one
-/// of those plays at the source's speed with its root in range.
+/// Seconds 6.5-10.5 of cmu/cmu_martial_04 (120 fps) step forward as they move but come back
+/// too little to count as locomotion: at 2x the in-place control of every patch candidate
+/// squeezes the replayed travel out (measured here: 0.52-0.92 of the source's joint speed). The
+/// check then finishes its candidates again turning round at the edge of the source's range,
+/// and one of those plays at the source's speed with its root in range (0.97). Seconds 5-10 had
+/// shown it until the loops' last passes blended before their cut (its plan then played at 0.98).
 #[test]
 fn an_in_place_expansion_that_travels_turns_round_for_speed() {
     let test = "an_in_place_expansion_that_travels_turns_round_for_speed";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
-    let motion = sub_clip(&path, 600..1200);
+    let motion = sub_clip(&path, 780..1260);
     let check = checked_patch(&motion, 2.0);
     let turned = check.candidates.iter().position(|c| c.name.contains("turned round"));
     let turned = turned.expect("candidates turned round");

@@ -2,10 +2,11 @@
 //! aligned to the previous one at a cut (rotation about up and floor translation, anchored on
 //! the planted foot, as in Kovar, Gleicher, Pighin, Motion Graphs, SIGGRAPH 2002) and blended
 //! from the previous piece's continuation with weight `2t^3 - 3t^2 + 1` (slerp of rotations,
-//! lerp of the aligned root); a cut into a protected piece blends before the cut instead, into
-//! the lead-in of that piece, so that its frames play as in the source. For in-place clips the root path is then pulled back towards the
-//! source's: the low-pass (Gaussian) part of the offset between the rendered and the source
-//! path is removed, which keeps the character near the stage centre while the seams stay smooth.
+//! lerp of the aligned root); a cut into a protected piece, or into a loop's last pass, blends
+//! before the cut instead, into the lead-in of that piece, so that its frames play as in the
+//! source. For in-place clips the root path is then pulled back towards the source's: the
+//! low-pass (Gaussian) part of the offset between the rendered and the source path is removed,
+//! which keeps the character near the stage centre while the seams stay smooth.
 
 use mosum_features::body::{rotate_plane, wrap_angle};
 use mosum_features::{BodyFrame, FootJoints, FootSelection};

@@ -144,7 +144,8 @@ pub struct Cut {
     pub blend_frames: usize,
     /// Output frames blended before the cut, towards the lead-in of the later piece (source
     /// frames `to - blend_before_frames ..to`): used instead of `blend_frames` when the later
-    /// piece is protected, so that its first frames play exactly as in the source.
+    /// piece is protected, or starts the last pass of a loop, so that its first frames play
+    /// exactly as in the source.
     pub blend_before_frames: usize,
 }
 

@@ -3,7 +3,7 @@
 //! the slack (an expansion's replays only, when they can take it; the first pass then plays at
 //! speed 1) (at most +-5 % by default, below what viewers notice), and a blend length per cut
 //! chosen from the mismatch of its windows (after the cut, or before it when the later piece is
-//! protected).
+//! protected or starts a loop's last pass).
 //!
 //! The common pieces are sampled as one timeline: with `c` common source frames and `m` common
 //! output frames, output sample k sits at `k * c / m` along the concatenated common pieces
@@ -55,6 +55,22 @@ fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
     parts
 }
 
+/// Per part: whether its cut jumps back into a loop for the last time, that is whether the
+/// pass it starts plays on past the frames played before (a part that is no replay follows
+/// before the next cut).
+fn last_passes(parts: &[Part]) -> Vec<bool> {
+    let mut last = vec![false; parts.len()];
+    for (i, part) in parts.iter().enumerate() {
+        let Some((from, to)) = part.cut else { continue };
+        if to > from {
+            continue;
+        }
+        let pass = parts[i..].iter().enumerate().take_while(|(k, p)| *k == 0 || p.cut.is_none());
+        last[i] = pass.map(|(_, p)| p).any(|p| !p.replay);
+    }
+    last
+}
+
 /// Builds the pieces of `route` for `target` output frames.
 pub(crate) fn build(
     context: &Context,
@@ -98,9 +114,14 @@ pub(crate) fn build(
     let first_sample = |offset: u128| (offset * m).div_ceil(c.max(1));
     let mut pieces: Vec<Piece> = Vec::with_capacity(parts.len());
     let mut cuts = Vec::new();
+    let last_passes = last_passes(&parts);
     let mut pending_cut = None;
+    let mut last_pass = false;
     let (mut output, mut offset) = (0usize, 0u128);
-    for part in parts {
+    for (part, starts_last_pass) in parts.into_iter().zip(last_passes) {
+        if part.cut.is_some() {
+            last_pass = starts_last_pass;
+        }
         pending_cut = part.cut.or(pending_cut);
         let (frames, start_time, piece_speed) = if !stretched(&part) {
             (part.source.len(), part.source.start as f64, 1.0)
@@ -140,9 +161,21 @@ pub(crate) fn build(
             // A cut into a protected piece blends on the way in, over the end of the common
             // piece before it, so that the protected frames play exactly as in the source (a
             // 1 s blend after the cut had changed the first distinctive windows of 01_01).
+            // The last jump back into a loop blends before it too, so that the last pass plays
+            // on from the loop's start as in the source, as the first pass played up to its
+            // end: every source window then plays whole in one of them (blended after the
+            // cut, the windows around formats/Jackson's short loops went unmatched: its 2x
+            // coverage 0.936 -> 0.971). Only a whole blend: a loop at the
+            // clip's start has no lead-in to blend from (a 2-frame blend there popped cmu/01_01
+            // 11-22 s at 2x).
             let before = match pieces.last() {
                 Some(previous) if part.protected && !previous.protected => {
                     wanted.min(previous.frames).min(to)
+                }
+                Some(previous)
+                    if last_pass && !previous.protected && wanted <= previous.frames.min(to) =>
+                {
+                    wanted
                 }
                 _ => 0,
             };

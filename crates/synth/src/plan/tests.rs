@@ -609,6 +609,59 @@ fn cuts_into_protected_pieces_blend_before_them_and_leave_them_exact() {
 }
 
 #[test]
+fn a_loops_last_pass_blends_before_its_cut_so_first_and_last_pass_play_exactly() {
+    let f = fixture();
+    let config = PlanConfig::default();
+    let context = Context::new(&input(f, &[], &[]), &config).unwrap();
+    // A loop 100..250 over common material played three times, the last pass playing on to
+    // 265; at the clip's speed.
+    let protected = vec![false; f.motion.num_frames()];
+    let route = vec![0..250, 100..250, 100..250, 100..265];
+    let target = route.iter().map(|r| r.len()).sum();
+    let built = slack::build(&context, &route, &protected, target, &config).unwrap();
+    assert_eq!(built.common_speed, 1.0);
+    let jumps: Vec<&Cut> = built.cuts.iter().filter(|c| c.to == 100).collect();
+    assert_eq!(jumps.len(), 3, "{:?}", built.cuts);
+    for cut in &jumps[..2] {
+        assert!(cut.blend_frames > 0 && cut.blend_before_frames == 0, "{cut:?}");
+    }
+    let last = jumps[2];
+    assert!(last.blend_frames == 0 && last.blend_before_frames > 0, "{last:?}");
+    let plan = Plan {
+        kind: PlanKind::Expansion,
+        source_frames: f.motion.num_frames(),
+        target_frames: target,
+        pieces: built.pieces,
+        cuts: built.cuts.clone(),
+        message: None,
+        segments: vec![],
+        common_speed: built.common_speed,
+        replay_cap: 3,
+        played_speed: 1.0,
+        cost_threshold: f64::from(context.costs.threshold()),
+        render: RenderSettings { drift_sigma_frames: 0.0, in_place_range: 1.0 },
+    };
+    let out = render(&plan, &f.motion, &f.body).unwrap();
+    // The first pass plays 0..250 and the last 100..265 as in the source (every joint below
+    // the root), so each window of the source plays whole in one of them.
+    let exact = |output: Range<usize>, source: usize| {
+        output.clone().all(|o| {
+            (1..f.motion.num_joints()).all(|j| {
+                let s = source + o - output.start;
+                out.rotation(o, j).dot(f.motion.rotation(s, j)).abs() > 1.0 - 1e-9
+            })
+        })
+    };
+    assert!(exact(0..250, 0), "first pass");
+    assert!(exact(last.output_frame..target, 100), "last pass");
+    // Before that cut the third pass is blended towards the lead-in of frame 100.
+    let before = last.output_frame - 1;
+    let (got, lead_in, unblended) =
+        (out.rotation(before, 1), f.motion.rotation(99, 1), f.motion.rotation(249, 1));
+    assert!(got.dot(lead_in).abs() > got.dot(unblended).abs() - 1e-12, "not blended");
+}
+
+#[test]
 fn expansions_put_the_speed_slack_on_the_replays() {
     let f = fixture();
     let mut replay_mode = 0;
