@@ -165,10 +165,20 @@ pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f6
             faithful.push(false);
             continue;
         }
+        // Past the last synthesized frame (see `pipeline::Ends`): on along a copy that ends
+        // there, else the last frame.
+        let past = t - (n - 1) as f64;
         let t = t.clamp(0.0, (n - 1) as f64);
         let k = (t.floor() as usize).min(n - 1);
         let f = t - k as f64;
-        let (source, w) = if f <= 1e-9 {
+        let (source, w) = if past > 1e-9 {
+            if n >= 2 && continuous(n - 2) {
+                let step = synthesized_times[n - 1] - synthesized_times[n - 2];
+                (synthesized_times[n - 1] + past * step, weight[n - 1])
+            } else {
+                (synthesized_times[n - 1], 0.0)
+            }
+        } else if f <= 1e-9 {
             (synthesized_times[k], if ok[k] { weight[k] } else { 0.0 })
         } else if continuous(k) {
             let s = synthesized_times[k] + f * (synthesized_times[k + 1] - synthesized_times[k]);
@@ -177,7 +187,7 @@ pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f6
             let nearest = if f < 0.5 { k } else { (k + 1).min(n - 1) };
             (synthesized_times[nearest], 0.0)
         };
-        let source_input = source * stride;
+        let source_input = (source * stride).min(input.num_frames().saturating_sub(1) as f64);
         times.push(source_input);
         faithful.push(w >= 1.0 - 1e-9);
         if !detail || frame >= output.num_frames() {
@@ -260,10 +270,21 @@ mod tests {
         times: Vec<f64>,
         edit: impl FnOnce(&mut Motion),
     ) -> (Motion, Motion, Restored) {
+        let out_len = 4 * times.len() - 3;
+        round_trip_to(input, times, out_len, edit)
+    }
+
+    /// [`round_trip`] to `out_len` output frames (more than `4 * times.len() - 3` read past
+    /// the synthesized end).
+    fn round_trip_to(
+        input: &Motion,
+        times: Vec<f64>,
+        out_len: usize,
+        edit: impl FnOnce(&mut Motion),
+    ) -> (Motion, Motion, Restored) {
         let internal = resample_to_frame_time(input, 1.0 / 30.0).unwrap();
         let mut synthesized = apply_to_motion(&TimeMap::new(times.clone()), &internal).unwrap();
         edit(&mut synthesized);
-        let out_len = 4 * times.len() - 3;
         let out_times: Vec<f64> = (0..out_len).map(|j| j as f64 / 4.0).collect();
         let mut output = apply_to_motion(&TimeMap::new(out_times.clone()), &synthesized)
             .unwrap()
@@ -304,6 +325,33 @@ mod tests {
         // At the jump (output frame 396 = synthesized 99 -> 100): no detail, not faithful.
         assert!(!restored.faithful[397]);
         assert!(restored.faithful.iter().filter(|&&f| f).count() > 500);
+    }
+
+    #[test]
+    fn a_copy_read_past_the_synthesized_end_plays_on_to_the_inputs_frames() {
+        let input = wobbly_120();
+        let internal_frames = resample_to_frame_time(&input, 1.0 / 30.0).unwrap().num_frames();
+        // The "method" plays the last 100 internal frames (input frames up to 4 * last); the
+        // output reads on to the input's last frame (the demo at 120 fps has 3 more).
+        let last = internal_frames - 1;
+        assert_eq!(input.num_frames() - 1, 4 * last + 3);
+        let times: Vec<f64> = (last - 99..=last).map(|f| f as f64).collect();
+        let out_len = 4 * times.len() - 3 + 3;
+        let (_, output, restored) = round_trip_to(&input, times, out_len, |_| {});
+        let first_source = 4 * (last - 99);
+        for j in out_len - 10..out_len {
+            let source = (first_source + j).min(input.num_frames() - 1);
+            assert!((restored.times.times()[j] - source as f64).abs() < 1e-9, "frame {j}");
+            assert!(restored.faithful[j], "frame {j}");
+            for joint in 0..input.num_joints() {
+                let angle = output.rotation(j, joint).angle_between(input.rotation(source, joint));
+                assert!(angle < 1e-6, "frame {j} joint {joint}: {angle}");
+            }
+        }
+        // Past the last synthesized frame (input frame 4 * last), and not that pose held.
+        assert!(restored.times.times()[out_len - 1] > (4 * last) as f64 + 1.0);
+        let (a, b) = (output.rotation(out_len - 2, 3), output.rotation(out_len - 1, 3));
+        assert!(a.angle_between(b) > 1e-6);
     }
 
     #[test]

@@ -15,6 +15,7 @@
 pub mod cleanup;
 pub mod content;
 mod detail;
+mod ends;
 pub mod matrix;
 pub mod patch;
 pub mod pipeline;

@@ -6,6 +6,7 @@
 //! about [`SYNTHESIS_FPS`] (inputs above [`MAX_NATIVE_FPS`] are resampled first), decodes, and is
 //! resampled back to exactly the requested number of frames at the input's own frame time.
 
+use std::ops::Range;
 use std::time::Instant;
 
 use mosum_analysis::{AnalysisError, Codebook};
@@ -25,6 +26,7 @@ use crate::content::{
     retime_content,
 };
 use crate::detail;
+use crate::ends;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
 use crate::plan::{self, CostTables, PlanConfig, PlanError, PlanInput};
@@ -290,6 +292,10 @@ struct Synthesized {
     contacts: Contacts,
     /// Source time (synthesis-rate frames) of every synthesized frame.
     times: TimeMap,
+    /// Where [`ends::Ends::output_times`] may move on the copy that ends the result (synthesized
+    /// frames): the last seam of the plan it plays, or an empty range at 0 for a plan without
+    /// cuts whose first frames are not protected (they may go).
+    phase_room: Option<Range<usize>>,
     patch_stats: Option<PatchStats>,
     content: Option<ContentReport>,
     fallback: Option<String>,
@@ -309,6 +315,7 @@ impl Synthesized {
             motion,
             contacts,
             times: plan.time_map(),
+            phase_room: ends::phase_room(plan),
             patch_stats,
             content: None,
             fallback: None,
@@ -412,6 +419,7 @@ fn synthesize(
                         motion: result.motion,
                         contacts: result.contacts,
                         times: result.time_map,
+                        phase_room: ends::phase_room(&result.report.plan),
                         patch_stats: None,
                         content: Some(result.report),
                         fallback: None,
@@ -516,8 +524,16 @@ impl Post<'_> {
             motion, internal, stride, target, internal_target, features, stats, config, ..
         } = *self;
         // Back to exactly `target` frames at the input's frame time.
-        let last = internal_target.saturating_sub(1) as f64;
-        let out_map = TimeMap::new((0..target).map(|j| (j as f64 / stride).min(last)).collect());
+        let ends = ends::Ends {
+            stride,
+            target,
+            internal_target,
+            source_frames: internal.num_frames(),
+            input_frames: motion.num_frames(),
+        };
+        let out_map = TimeMap::new(
+            ends.output_times(synthesized.times.times(), synthesized.phase_room.clone()),
+        );
         let mut output = apply_to_motion(&out_map, &synthesized.motion)?
             .with_frame_time(motion.frame_time_secs())?;
         let nearest = |t: f64, len: usize| (t.round() as usize).min(len.saturating_sub(1));
@@ -613,6 +629,7 @@ fn synthesize_external(
             motion: decode(&rows)?,
             contacts: decode_contacts(&rows),
             times: even,
+            phase_room: None,
             patch_stats: None,
             content: None,
             fallback: None,
@@ -635,6 +652,7 @@ fn synthesize_external(
         motion: decode(&polished)?,
         contacts: decode_contacts(&polished),
         times: refined.source_times,
+        phase_room: None,
         patch_stats: Some(refined.stats),
         content: None,
         fallback: None,
@@ -812,6 +830,7 @@ fn synthesize_patch(
         motion: decode(&synthesized)?,
         contacts: decode_contacts(&synthesized),
         times: result.source_times,
+        phase_room: None,
         patch_stats: Some(result.stats),
         content: None,
         fallback: None,

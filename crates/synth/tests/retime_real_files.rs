@@ -378,8 +378,9 @@ fn a_content_expansion_whose_loops_are_calm_replays_its_common_phrases() {
 
 /// Seconds 5-10 of the salsa clip (120 fps) at 2x: measured here, its content plan plays at
 /// 1.01 of the source's speed by the plan's estimate, but the seam polish and the clean-up
-/// bring the finished result to 0.88; the same plan rendered in pose space plays at 1.02 and
-/// is kept, with every distinctive window still whole.
+/// bring the finished result to 0.90, further off than the content method's speed goal (0.05);
+/// the same plan rendered in pose space plays at 1.02 and is kept, with every distinctive
+/// window still whole.
 #[test]
 fn a_content_result_is_checked_for_speed_after_its_polish() {
     let test = "a_content_result_is_checked_for_speed_after_its_polish";
@@ -390,7 +391,7 @@ fn a_content_result_is_checked_for_speed_after_its_polish() {
     eprintln!("{}", serde_json::to_string(&check).unwrap());
     let (first, chosen) = (&check.candidates[0], &check.candidates[check.chosen]);
     assert!(chosen.name.contains("rendered in pose space"), "{check:?}");
-    assert!(first.speed_ratio_resampled.is_some_and(|s| s < 0.9), "{first:?}");
+    assert!(first.speed_ratio_resampled.is_some_and(|s| s < 0.95), "{first:?}");
     let speed = speed_at_synthesis_rate(&result.motion) / speed_at_synthesis_rate(&motion);
     assert!((speed - 1.0).abs() < 0.05, "speed {speed}");
     let content = result.content.expect("a content-aware plan");
@@ -520,4 +521,34 @@ fn a_content_summary_that_plays_off_tries_two_excerpts_holding_its_windows() {
     let ratio = speed(&result.motion) / speed(&motion);
     assert!((ratio - 1.0).abs() <= 0.1, "speed {ratio}");
     assert_every_window_whole(&motion, &content);
+}
+
+/// cmu_salsa_10 (120 fps, synthesized at 30) ends on a distinctive figure that its 2x
+/// expansion and its 0.5x summary both keep: each result ends on a copy of the input's last
+/// frames, less than one synthesis frame (4 input frames) short of its last one. Measured here
+/// before the ends were lined up: 6 and 7 frames short, its last distinctive windows broken.
+#[test]
+fn a_kept_end_plays_on_to_the_inputs_last_frames() {
+    let test = "a_kept_end_plays_on_to_the_inputs_last_frames";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_salsa_10.bvh") else { return };
+    let motion = load(&path);
+    let end = (motion.num_frames() - 1) as f64;
+    for scale in [2.0, 0.5] {
+        let result = content_at(&motion, scale);
+        let times = result.time_map.times();
+        let last = *times.last().unwrap();
+        assert!(last <= end && end - last < 4.0, "{scale}x: ends on input frame {last} of {end}");
+        let frames = result.motion.num_frames();
+        // Its frames (the file's frame time, 0.00833333 s, is not quite a quarter of the
+        // synthesis rate's: the source times drift by a few thousandths of a frame), up to
+        // the foot clean-up's pinning (measured here: the right leg by up to 0.009 rad).
+        for out in frames - 60..frames {
+            let source = times[out].round() as usize;
+            assert!((times[out] - source as f64).abs() < 0.01, "{scale}x: frame {out}");
+            for joint in 1..motion.num_joints() {
+                let (a, b) = (result.motion.rotation(out, joint), motion.rotation(source, joint));
+                assert!(a.angle_between(b) < 0.02, "{scale}x: frame {out}, joint {joint}");
+            }
+        }
+    }
 }

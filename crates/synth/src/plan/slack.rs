@@ -165,17 +165,20 @@ pub(crate) fn build(
             // on from the loop's start as in the source, as the first pass played up to its
             // end: every source window then plays whole in one of them (blended after the
             // cut, the windows around formats/Jackson's short loops went unmatched: its 2x
-            // coverage 0.936 -> 0.971). Only a whole blend: a loop at the
-            // clip's start has no lead-in to blend from (a 2-frame blend there popped cmu/01_01
-            // 11-22 s at 2x).
+            // coverage 0.936 -> 0.971). Only where the source has the whole lead-in (a loop
+            // at the clip's start has none: a 2-frame blend there popped cmu/01_01 11-22 s at
+            // 2x) and the pass before holds at least half the blend.
             let before = match pieces.last() {
                 Some(previous) if part.protected && !previous.protected => {
                     wanted.min(previous.frames).min(to)
                 }
                 Some(previous)
-                    if last_pass && !previous.protected && wanted <= previous.frames.min(to) =>
+                    if last_pass
+                        && !previous.protected
+                        && wanted <= to
+                        && wanted <= 2 * previous.frames =>
                 {
-                    wanted
+                    wanted.min(previous.frames)
                 }
                 _ => 0,
             };
