@@ -542,9 +542,9 @@ fn a_kept_end_plays_on_to_the_inputs_last_frames() {
         // Its frames (the file's frame time, 0.00833333 s, is not quite a quarter of the
         // synthesis rate's: the source times drift by a few thousandths of a frame), up to
         // the foot clean-up's pinning (measured here: the right leg by up to 0.009 rad).
-        for out in frames - 60..frames {
-            let source = times[out].round() as usize;
-            assert!((times[out] - source as f64).abs() < 0.01, "{scale}x: frame {out}");
+        for (out, &time) in times.iter().enumerate().skip(frames - 60) {
+            let source = time.round() as usize;
+            assert!((time - source as f64).abs() < 0.01, "{scale}x: frame {out}");
             for joint in 1..motion.num_joints() {
                 let (a, b) = (result.motion.rotation(out, joint), motion.rotation(source, joint));
                 assert!(a.angle_between(b) < 0.02, "{scale}x: frame {out}, joint {joint}");
