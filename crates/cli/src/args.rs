@@ -81,6 +81,10 @@ pub(crate) struct EvalArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Compare at the source's own frame rate even above 40 fps (by default such clips are
+    /// compared at 30 fps; at 120 fps this takes about 16 times as long).
+    #[arg(long)]
+    pub(crate) own_rate: bool,
 }
 
 /// Arguments of `mosum analyze`.

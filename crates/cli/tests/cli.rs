@@ -361,6 +361,15 @@ fn eval_compares_a_result_with_its_source() {
     let half = mosum(&["eval", "demo.bvh", "half.bvh"], dir.path());
     assert_eq!(code(&half), 0, "{}", stderr(&half));
     assert!(stdout(&half).contains("coverage"), "{}", stdout(&half));
+    // A summary leaves parts of the source out, and says which.
+    let half_json = mosum(&["eval", "demo.bvh", "half.bvh", "--json"], dir.path());
+    let half_json: serde_json::Value = serde_json::from_slice(&half_json.stdout).unwrap();
+    let uncovered = half_json["uncovered"].as_array().unwrap();
+    assert!(
+        !uncovered.is_empty()
+            && uncovered[0]["end_secs"].as_f64() > uncovered[0]["start_secs"].as_f64()
+    );
+    assert!(stdout(&half).contains("not found"), "{}", stdout(&half));
     std::fs::write(
         dir.path().join("other.bvh"),
         mosum_bvh::write(&read(&dir.path().join("demo.bvh"))),
@@ -368,6 +377,26 @@ fn eval_compares_a_result_with_its_source() {
     .unwrap();
     let missing = mosum(&["eval", "demo.bvh", "nope.bvh"], dir.path());
     assert_eq!(code(&missing), 1);
+    // A 120 fps clip is compared at 30 fps, or at its own rate with --own-rate.
+    let demo = read(&dir.path().join("demo.bvh"));
+    let fast = mosum_bvh::BvhFile::new(
+        demo.joints().to_vec(),
+        1.0 / 120.0,
+        demo.num_frames(),
+        (0..demo.num_frames()).flat_map(|f| demo.frame(f).to_vec()).collect(),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("fast.bvh"), mosum_bvh::write(&fast)).unwrap();
+    for (flags, rate) in [(&[][..], 30.0), (&["--own-rate"][..], 120.0)] {
+        let args = [&["eval", "fast.bvh", "fast.bvh", "--json"][..], flags].concat();
+        let out = mosum(&args, dir.path());
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let fps = json["comparison_fps"].as_f64().unwrap();
+        assert!((fps - rate).abs() < 1e-6, "{flags:?}: {fps}");
+        assert_eq!(json["coverage"], 1.0, "{flags:?}");
+        assert_eq!(json["uncovered"], serde_json::json!([]), "{flags:?}");
+    }
 }
 
 #[test]
