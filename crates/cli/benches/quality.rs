@@ -241,7 +241,7 @@ fn row(
     method: &str,
     scale: &str,
     dir: &Path,
-) -> Result<(String, Vec<String>), String> {
+) -> Result<(String, Vec<String>, Vec<String>), String> {
     let out = dir.join(format!("{method}-{scale}.bvh"));
     let fit = Command::new(binary)
         .args(["fit", "--quiet", "--force", "--method", method, "--scale", scale, "-o"])
@@ -252,17 +252,10 @@ fn row(
     if !fit.status.success() {
         return Err(String::from_utf8_lossy(&fit.stderr).trim().to_owned());
     }
-    let eval = Command::new(binary)
-        .args(["eval", "--json"])
-        .arg(clip)
-        .arg(&out)
-        .output()
-        .map_err(|e| e.to_string())?;
-    if !eval.status.success() {
-        return Err(String::from_utf8_lossy(&eval.stderr).trim().to_owned());
-    }
-    let report: serde_json::Value =
-        serde_json::from_slice(&eval.stdout).map_err(|e| e.to_string())?;
+    let report = eval(binary, clip, &out, false)?;
+    // At the input's own rate too, where a check at the file's rate matches its windows.
+    let resampled = report["comparison_fps"] != report["source"]["fps"];
+    let own_report = if resampled { eval(binary, clip, &out, true)? } else { report.clone() };
     let distinctive = &report["distinctive"];
     let physical = &report["physical"];
     let own = if physical["own_rate"].is_null() { physical } else { &physical["own_rate"] };
@@ -279,8 +272,60 @@ fn row(
         // At the input's own rate (the comparison runs at 30 fps above 40 fps).
         cell(number(own, "joint_speed")),
         cell(number(own, "largest_jump")),
+        cell(own_report["distinctive"]["intact"].as_f64()),
+        cell(own_report["distinctive"]["mean_appearances"].as_f64()),
+        cell(own_report["coverage"].as_f64()),
     ];
-    Ok((cells.join(" | "), misses(physical, own)))
+    let own_checked = resampled.then_some(&own_report);
+    let content = (method == "content").then(|| content_misses(scale, &report, own_checked));
+    Ok((cells.join(" | "), misses(physical, own), content.unwrap_or_default()))
+}
+
+/// `mosum eval --json` (with `--own-rate` when `own_rate`) of `result` against `clip`.
+fn eval(
+    binary: &str,
+    clip: &Path,
+    result: &Path,
+    own_rate: bool,
+) -> Result<serde_json::Value, String> {
+    let mut command = Command::new(binary);
+    command.args(["eval", "--json"]).arg(clip).arg(result);
+    if own_rate {
+        command.arg("--own-rate");
+    }
+    let eval = command.output().map_err(|e| e.to_string())?;
+    if !eval.status.success() {
+        return Err(String::from_utf8_lossy(&eval.stderr).trim().to_owned());
+    }
+    serde_json::from_slice(&eval.stdout).map_err(|e| e.to_string())
+}
+
+/// The issue 4 checks that a content result misses, at the metrics' rate and at the input's
+/// own (`own`, for clips compared at another), as words: at 0.5x at least 95% of the
+/// distinctive windows intact; at 2x every window found and the distinctive ones about once
+/// (mean appearances 0.95-1.1).
+fn content_misses(
+    scale: &str,
+    report: &serde_json::Value,
+    own: Option<&serde_json::Value>,
+) -> Vec<String> {
+    let mut missed = Vec::new();
+    let rates = std::iter::once(("", report)).chain(own.map(|own| (" at own fps", own)));
+    for (rate, r) in rates {
+        let intact = r["distinctive"]["intact"].as_f64().unwrap_or(1.0);
+        let appears = r["distinctive"]["mean_appearances"].as_f64().unwrap_or(1.0);
+        let coverage = r["coverage"].as_f64().unwrap_or(1.0);
+        if scale == "0.5" && intact < 0.95 {
+            missed.push(format!("intact{rate} {intact:.2}"));
+        }
+        if scale == "2" && coverage < 1.0 {
+            missed.push(format!("coverage{rate} {coverage:.3}"));
+        }
+        if scale == "2" && !(0.95..=1.1).contains(&appears) {
+            missed.push(format!("appears{rate} {appears:.2}"));
+        }
+    }
+    missed
 }
 
 fn main() {
@@ -322,17 +367,27 @@ fn main() {
     };
     println!(
         "| clip | method | length | intact | appears | coverage | sliding | jerk | jump | speed \
-         | matched | drift | speed, own fps | jump, own fps |"
+         | matched | drift | speed, own fps | jump, own fps | intact, own fps | appears, own fps \
+         | coverage, own fps |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let (mut results, mut missed) = (0, Vec::new());
+    let (mut content_results, mut content_missed) = (0, Vec::new());
     for (path, name) in &clips {
         for method in ["content", "patch"] {
             for scale in ["0.5", "2"] {
                 match row(binary, path, method, scale, dir.path()) {
-                    Ok((cells, misses)) => {
+                    Ok((cells, misses, content)) => {
                         println!("| {name} | {method} | {scale}x | {cells} |");
                         results += 1;
+                        content_results += usize::from(method == "content");
+                        if !content.is_empty() {
+                            let mut line = format!("{name} {scale}x: {}", content.join(", "));
+                            if scale == "0.5" {
+                                line += &summary_bound(path);
+                            }
+                            content_missed.push(line);
+                        }
                         if !misses.is_empty() {
                             let mut line =
                                 format!("{name} {method} {scale}x: {}", misses.join(", "));
@@ -354,6 +409,13 @@ fn main() {
     }
     println!("\nissue 3 bounds missed by {} of {results} results:", missed.len());
     for line in &missed {
+        println!("- {line}");
+    }
+    println!(
+        "\nissue 4 checks missed by {} of {content_results} content results:",
+        content_missed.len()
+    );
+    for line in &content_missed {
         println!("- {line}");
     }
 }
