@@ -552,3 +552,28 @@ fn a_kept_end_plays_on_to_the_inputs_last_frames() {
         }
     }
 }
+
+/// The first 12 s of cmu/01_03 (120 fps) at 2x: no plan keeps every protected frame, and the
+/// report's list of what was given up ends with the kept plan's own shortfall, not with those
+/// of the attempts it beat (measured here: it said "0 of 218 protected frames kept" of a last
+/// resort while its plan kept 179).
+#[test]
+fn the_report_says_what_the_kept_plan_gave_up() {
+    let test = "the_report_says_what_the_kept_plan_gave_up";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_03.bvh") else { return };
+    let motion = sub_clip(&path, 0..1440);
+    let content = content_at_2x(&motion).content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    let kept: usize = content
+        .plan
+        .segments
+        .iter()
+        .filter(|s| s.fate == mosum_synth::plan::SegmentFate::Kept)
+        .map(|s| s.range.len())
+        .sum();
+    let claims: Vec<usize> =
+        content.relaxed.iter().filter_map(|r| r.split(" of ").next()?.parse().ok()).collect();
+    assert!(!claims.is_empty(), "{:?}", content.relaxed);
+    assert!(claims.iter().all(|&c| c <= kept), "{claims:?} against {kept} kept");
+    assert_eq!(claims.last(), Some(&kept), "{:?}", content.relaxed);
+}

@@ -728,6 +728,10 @@ pub(crate) fn retime_content(
     let unique_total = (total_in(top, f32::INFINITY), total_in(UNIQUE_PRIORITY, top));
     let mut best: Option<(Plan, Vec<ScoredRange>, PlanRank, &PlanConfig)> = None;
     let mut failures = Vec::new();
+    // The failures up to the kept plan's own: what later attempts, which it beat, fell short
+    // of does not describe the result (cmu/01_03 0-12 s at 2x listed "0 of 218 protected
+    // frames kept" of a last resort it beat, its plan keeping 179).
+    let mut given_up = 0;
     // Each attempt is at least one summary table of (source frames x target) cells, and a
     // summary that drops and restores segments builds several: above LARGE_PLAN_CELLS only the
     // whole-run attempts at the default cut points and the last resort are tried (a 20,000-frame
@@ -758,8 +762,10 @@ pub(crate) fn retime_content(
             Ok(plan) => {
                 let kept = unique_kept(&plan);
                 let ranked = rank(&plan);
-                if best.as_ref().is_none_or(|(_, _, b, _)| ranked > *b) {
+                let better = best.as_ref().is_none_or(|(_, _, b, _)| ranked > *b);
+                if better {
                     best = Some((plan, ranges.to_vec(), ranked, plan_config));
+                    given_up = failures.len();
                 }
                 if kept >= unique_total {
                     break;
@@ -769,6 +775,9 @@ pub(crate) fn retime_content(
                     kept.0 + kept.1,
                     unique_total.0 + unique_total.1
                 ));
+                if better {
+                    given_up = failures.len();
+                }
             }
             Err(
                 error @ (plan::PlanError::Infeasible { .. }
@@ -779,6 +788,9 @@ pub(crate) fn retime_content(
             }
             Err(error) => return Err(error.into()),
         }
+    }
+    if best.is_some() {
+        failures.truncate(given_up);
     }
     // The same reason from several attempts is said once.
     let mut reasons: Vec<String> = Vec::new();
