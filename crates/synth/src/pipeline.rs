@@ -6,7 +6,6 @@
 //! about [`SYNTHESIS_FPS`] (inputs above [`MAX_NATIVE_FPS`] are resampled first), decodes, and is
 //! resampled back to exactly the requested number of frames at the input's own frame time.
 
-use std::ops::Range;
 use std::time::Instant;
 
 use mosum_analysis::{AnalysisError, Codebook};
@@ -15,7 +14,7 @@ use mosum_features::{
     decode_contacts, encode,
 };
 use mosum_motion::resample::resample_to_frame_time;
-use mosum_motion::{Motion, MotionError};
+use mosum_motion::{Motion, MotionError, world_positions};
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::{
@@ -292,10 +291,9 @@ struct Synthesized {
     contacts: Contacts,
     /// Source time (synthesis-rate frames) of every synthesized frame.
     times: TimeMap,
-    /// Where [`ends::Ends::output_times`] may move on the copy that ends the result (synthesized
-    /// frames): the last seam of the plan it plays, or an empty range at 0 for a plan without
-    /// cuts whose first frames are not protected (they may go).
-    phase_room: Option<Range<usize>>,
+    /// Per synthesized frame, whether [`ends::Ends::output_times`] may play it faster (see
+    /// [`ends::free_frames`]); `None` for results that play no plan.
+    free: Option<Vec<bool>>,
     patch_stats: Option<PatchStats>,
     content: Option<ContentReport>,
     fallback: Option<String>,
@@ -315,7 +313,7 @@ impl Synthesized {
             motion,
             contacts,
             times: plan.time_map(),
-            phase_room: ends::phase_room(plan),
+            free: Some(ends::free_frames(plan)),
             patch_stats,
             content: None,
             fallback: None,
@@ -419,7 +417,7 @@ fn synthesize(
                         motion: result.motion,
                         contacts: result.contacts,
                         times: result.time_map,
-                        phase_room: ends::phase_room(&result.report.plan),
+                        free: Some(ends::free_frames(&result.report.plan)),
                         patch_stats: None,
                         content: Some(result.report),
                         fallback: None,
@@ -531,9 +529,17 @@ impl Post<'_> {
             source_frames: internal.num_frames(),
             input_frames: motion.num_frames(),
         };
-        let out_map = TimeMap::new(
-            ends.output_times(synthesized.times.times(), synthesized.phase_room.clone()),
-        );
+        // The synthesized motion's largest joint step from frame k to k + 1.
+        let played = &synthesized.motion;
+        let step = |k: usize| -> f64 {
+            if k + 1 >= played.num_frames() {
+                return 0.0;
+            }
+            let (a, b) = (world_positions(played, k), world_positions(played, k + 1));
+            a.iter().zip(&b).map(|(p, q)| (*p - *q).length()).fold(0.0, f64::max)
+        };
+        let times = synthesized.times.times();
+        let out_map = TimeMap::new(ends.output_times(times, synthesized.free.as_deref(), &step));
         let mut output = apply_to_motion(&out_map, &synthesized.motion)?
             .with_frame_time(motion.frame_time_secs())?;
         let nearest = |t: f64, len: usize| (t.round() as usize).min(len.saturating_sub(1));
@@ -629,7 +635,7 @@ fn synthesize_external(
             motion: decode(&rows)?,
             contacts: decode_contacts(&rows),
             times: even,
-            phase_room: None,
+            free: None,
             patch_stats: None,
             content: None,
             fallback: None,
@@ -652,7 +658,7 @@ fn synthesize_external(
         motion: decode(&polished)?,
         contacts: decode_contacts(&polished),
         times: refined.source_times,
-        phase_room: None,
+        free: None,
         patch_stats: Some(refined.stats),
         content: None,
         fallback: None,
@@ -830,7 +836,7 @@ fn synthesize_patch(
         motion: decode(&synthesized)?,
         contacts: decode_contacts(&synthesized),
         times: result.source_times,
-        phase_room: None,
+        free: None,
         patch_stats: Some(result.stats),
         content: None,
         fallback: None,
@@ -1060,8 +1066,9 @@ const TURNED_CANDIDATES: usize = 3;
 /// turned). A clip that steps forward as it moves (a kata) but comes back too little to count
 /// as locomotion replays its travel in an expansion, and the in-place control squeezes that
 /// travel out of every frame, which slows the whole body down. *Measured here* (`mosum eval`,
-/// 2x by the patch method, joint speed over the source's): seconds 6.5-10.5 of
-/// cmu/cmu_martial_04 0.92 -> 0.97, every candidate before it between 0.52 and 0.92; as the default for every in-place expansion it also turned dances
+/// 2x by the patch method, joint speed over the source's): seconds 15-20 of cmu/01_01 0.93 ->
+/// 0.95, every candidate before it between 0.81 and 0.93 (seconds 5-10 of cmu/cmu_martial_04
+/// 0.85 -> 0.96 with the plans of session 12); as the default for every in-place expansion it also turned dances
 /// that kept their speed without it (cmu/002_05 at 2x faced away for most of the result).
 fn turned_round(
     post: &Post<'_>,

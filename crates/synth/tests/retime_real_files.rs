@@ -294,17 +294,18 @@ fn a_walk_expanded_turns_round_on_the_sources_floor_at_its_pace() {
     }
 }
 
-/// Seconds 6.5-10.5 of cmu/cmu_martial_04 (120 fps) step forward as they move but come back
-/// too little to count as locomotion: at 2x the in-place control of every patch candidate
-/// squeezes the replayed travel out (measured here: 0.52-0.92 of the source's joint speed). The
-/// check then finishes its candidates again turning round at the edge of the source's range,
-/// and one of those plays at the source's speed with its root in range (0.97). Seconds 5-10 had
-/// shown it until the loops' last passes blended before their cut (its plan then played at 0.98).
+/// Seconds 15-20 of cmu/01_01 (120 fps) move about but come back too little to count as
+/// locomotion: at 2x the in-place control of every patch candidate squeezes the replayed
+/// travel out (measured here: 0.81-0.93 of the source's joint speed). The check then finishes
+/// its candidates again turning round at the edge of the source's range, and one of those
+/// plays nearer the source's speed with its root in range (0.95). Seconds 5-10 and then
+/// 6.5-10.5 of cmu/cmu_martial_04 had shown it until the plans' loops got better (the last
+/// passes' blends, loops of at least 1 s) and their plans played at 0.98.
 #[test]
 fn an_in_place_expansion_that_travels_turns_round_for_speed() {
     let test = "an_in_place_expansion_that_travels_turns_round_for_speed";
-    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
-    let motion = sub_clip(&path, 780..1260);
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_01.bvh") else { return };
+    let motion = sub_clip(&path, 1800..2400);
     let check = checked_patch(&motion, 2.0);
     let turned = check.candidates.iter().position(|c| c.name.contains("turned round"));
     let turned = turned.expect("candidates turned round");

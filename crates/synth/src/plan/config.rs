@@ -68,7 +68,14 @@ pub struct PlanConfig {
     pub max_speed_slack: f64,
     /// Expansions: every loop lasts at least this long too, seconds (below `min_run_secs` it
     /// changes nothing). A stretch of common material without a good cut point gets a loop of
-    /// at least 1 s, twice `min_run_secs` and this.
+    /// at least 1 s, twice `min_run_secs` and this. Default 1: a 1 s window (as the metrics
+    /// and the distinctive windows count them) around a shorter loop plays whole in none of
+    /// its passes. *Measured here* (2x content, before -> after): formats/Jackson coverage
+    /// 0.971 -> 1.000; seconds 10-20 of formats/Boxing_Toes replayed a 0.57 s loop 17 times
+    /// (coverage 0.996, joint speed 0.93) and now plays 1 s loops (1.000, 0.99); cmu/01_03
+    /// 24-36 s largest step 1.29 -> 1.00 of the source's; formats/A_test 11-22 s speed 0.93 ->
+    /// 1.00; cmu_salsa_10, whose short loops had cheap cuts, 1.00 -> 0.98 of its distinctive
+    /// windows intact.
     pub min_loop_secs: f64,
     /// Expansions: when the loops found cannot land on the target within the speed slack
     /// (a clip of a few seconds has one or two, and the cheapest one's length rarely fits),
@@ -127,7 +134,7 @@ impl Default for PlanConfig {
             cost_percentile: 15.0,
             min_run_secs: 0.5,
             max_speed_slack: 0.05,
-            min_loop_secs: 0.0,
+            min_loop_secs: 1.0,
             fill_loops: false,
             max_replays: 2,
             loop_overlap_secs: 0.0,

@@ -500,8 +500,10 @@ fn played_energy(plan: &Plan, energy: &[f64]) -> f64 {
 /// The mean played energy of the demo's plan of `target` frames with nothing protected, at the
 /// speed balance's `tolerance`; checks the plan's length and its reported speed.
 fn balanced_energy(f: &Fixture, tolerance: f64, target: usize) -> f64 {
-    let context = Context::new(&input(f, &[], &[]), &PlanConfig::default()).unwrap();
-    let config = PlanConfig { speed_tolerance: tolerance, ..PlanConfig::default() };
+    // Loops of any length (the balance's choice among more of them).
+    let base = PlanConfig { min_loop_secs: 0.0, ..PlanConfig::default() };
+    let context = Context::new(&input(f, &[], &[]), &base).unwrap();
+    let config = PlanConfig { speed_tolerance: tolerance, ..base };
     let plan = plan(&input(f, &[], &[]), target, &config).unwrap();
     assert_eq!(plan.pieces.iter().map(|p| p.frames).sum::<usize>(), target);
     let energy = played_energy(&plan, &context.energy);
