@@ -555,6 +555,31 @@ fn summary_speed_balance_brings_the_played_speed_toward_the_source() {
     assert!(moved > 0, "the demo's unbalanced summaries are never already balanced");
 }
 
+/// A plan of `target` frames of the demo made of `built`'s pieces and cuts, without drift
+/// correction, for rendering.
+fn built_plan(
+    f: &Fixture,
+    context: &Context,
+    built: slack::Built,
+    kind: PlanKind,
+    target: usize,
+) -> Plan {
+    Plan {
+        kind,
+        source_frames: f.motion.num_frames(),
+        target_frames: target,
+        pieces: built.pieces,
+        cuts: built.cuts,
+        message: None,
+        segments: vec![],
+        common_speed: built.common_speed,
+        replay_cap: 0,
+        played_speed: 1.0,
+        cost_threshold: f64::from(context.costs.threshold()),
+        render: RenderSettings { drift_sigma_frames: 0.0, in_place_range: 1.0 },
+    }
+}
+
 #[test]
 fn cuts_into_protected_pieces_blend_before_them_and_leave_them_exact() {
     let f = fixture();
@@ -572,20 +597,7 @@ fn cuts_into_protected_pieces_blend_before_them_and_leave_them_exact() {
     assert!(into.blend_before_frames > 0, "{into:?}");
     let out_of = built.cuts.iter().find(|c| c.to == 900).unwrap();
     assert!(out_of.blend_frames > 0 && out_of.blend_before_frames == 0, "{out_of:?}");
-    let plan = Plan {
-        kind: PlanKind::Summary,
-        source_frames: f.motion.num_frames(),
-        target_frames: target,
-        pieces: built.pieces,
-        cuts: built.cuts,
-        message: None,
-        segments: vec![],
-        common_speed: built.common_speed,
-        replay_cap: 0,
-        played_speed: 1.0,
-        cost_threshold: f64::from(context.costs.threshold()),
-        render: RenderSettings { drift_sigma_frames: 0.0, in_place_range: 1.0 },
-    };
+    let plan = built_plan(f, &context, built, PlanKind::Summary, target);
     let seam = into.output_frame - into.blend_before_frames..into.output_frame;
     assert!(plan.seams().contains(&seam));
     let out = render(&plan, &f.motion, &f.body).unwrap();
@@ -629,20 +641,8 @@ fn a_loops_last_pass_blends_before_its_cut_so_first_and_last_pass_play_exactly()
     }
     let last = jumps[2];
     assert!(last.blend_frames == 0 && last.blend_before_frames > 0, "{last:?}");
-    let plan = Plan {
-        kind: PlanKind::Expansion,
-        source_frames: f.motion.num_frames(),
-        target_frames: target,
-        pieces: built.pieces,
-        cuts: built.cuts.clone(),
-        message: None,
-        segments: vec![],
-        common_speed: built.common_speed,
-        replay_cap: 3,
-        played_speed: 1.0,
-        cost_threshold: f64::from(context.costs.threshold()),
-        render: RenderSettings { drift_sigma_frames: 0.0, in_place_range: 1.0 },
-    };
+    let last = last.clone();
+    let plan = built_plan(f, &context, built, PlanKind::Expansion, target);
     let out = render(&plan, &f.motion, &f.body).unwrap();
     // The first pass plays 0..250 and the last 100..265 as in the source (every joint below
     // the root), so each window of the source plays whole in one of them.
