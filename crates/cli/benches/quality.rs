@@ -9,7 +9,10 @@
 //! with the figures that miss issue 3's bounds: foot sliding above 1.1x, drift above 1.2x, a
 //! jump above the source's largest at the input's rate, joint speed outside 0.9-1.1x at either
 //! rate; a content summary's speed miss says whether any summary that keeps every distinctive
-//! window whole could play at the source's speed ([`summary_bound`]).
+//! window whole could play at the source's speed ([`summary_bound`]). Clips above 40 fps are
+//! measured at their own rate too (`mosum eval --own-rate`: the last three columns), and the
+//! issue 4 checks each content result misses at either rate are listed last
+//! ([`content_misses`]).
 
 use std::path::Path;
 use std::process::Command;

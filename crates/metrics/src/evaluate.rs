@@ -121,12 +121,12 @@ pub fn evaluate(
         comparison_fps: fps,
         body_height: body.body_height,
         coverage: matches.coverage(None, config.coverage_threshold).unwrap_or(0.0),
+        unique_coverage: matches.coverage(Some(&starts), config.coverage_threshold),
         uncovered: matches
             .uncovered(config.coverage_threshold)
             .into_iter()
             .map(|r| Span { start_secs: r.start as f64 / fps, end_secs: r.end as f64 / fps })
             .collect(),
-        unique_coverage: matches.coverage(Some(&starts), config.coverage_threshold),
         distinctive: Distinctive::new(windows),
         local_diversity: local_diversity.mean().unwrap_or(f64::NAN),
         global_diversity: Tiling {

@@ -121,12 +121,12 @@ pub struct Evaluation {
     /// Share of the source's windows whose best result window costs below the coverage
     /// threshold (GANimator's coverage).
     pub coverage: f64,
-    /// The source stretches whose windows are not found in the result (merged, in source
-    /// order): what the coverage misses.
-    pub uncovered: Vec<Span>,
     /// The same over the source's distinctive windows; `None` when the source has none (shorter
     /// than two windows).
     pub unique_coverage: Option<f64>,
+    /// The source stretches whose windows are not found in the result (merged, in source
+    /// order): what the coverage misses.
+    pub uncovered: Vec<Span>,
     /// The distinctive windows and their near-copies.
     pub distinctive: Distinctive,
     /// Mean over the result's short windows of the best window cost against the source, body

@@ -165,7 +165,7 @@ pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f6
             faithful.push(false);
             continue;
         }
-        // Past the last synthesized frame (see `pipeline::Ends`): on along a copy that ends
+        // Past the last synthesized frame (see `crate::ends::Ends`): on along a copy that ends
         // there, else the last frame.
         let past = t - (n - 1) as f64;
         let t = t.clamp(0.0, (n - 1) as f64);

@@ -1068,8 +1068,9 @@ const TURNED_CANDIDATES: usize = 3;
 /// travel out of every frame, which slows the whole body down. *Measured here* (`mosum eval`,
 /// 2x by the patch method, joint speed over the source's): seconds 15-20 of cmu/01_01 0.93 ->
 /// 0.95, every candidate before it between 0.81 and 0.93 (seconds 5-10 of cmu/cmu_martial_04
-/// 0.85 -> 0.96 with the plans of session 12); as the default for every in-place expansion it also turned dances
-/// that kept their speed without it (cmu/002_05 at 2x faced away for most of the result).
+/// 0.85 -> 0.96 with the plans of session 12); as the default for every in-place expansion it
+/// also turned dances that kept their speed without it (cmu/002_05 at 2x faced away for most
+/// of the result).
 fn turned_round(
     post: &Post<'_>,
     meter: &SpeedMeter<'_>,

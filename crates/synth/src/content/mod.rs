@@ -485,8 +485,8 @@ fn polish_weights(
 /// over the cut's `blend_frames` output frames, from the continuation of the piece before the cut
 /// (source frames `from + 1, from + 2, ...`) to the piece after it, with weight
 /// `2t^3 - 3t^2 + 1` on the continuation; or, for a cut into a protected piece or a loop's last
-/// pass, over its `blend_before_frames` before it (see [`plan::Cut`]). `planned`: (output frames, channels),
-/// row-major.
+/// pass, over its `blend_before_frames` before it (see [`plan::Cut`]). `planned`: (output
+/// frames, channels), row-major.
 fn crossfade_seams(planned: &mut [f32], source: MatrixRef<'_>, plan: &Plan) {
     let cols = source.cols();
     if cols == 0 {

@@ -74,8 +74,8 @@ pub struct PlanConfig {
     /// 0.971 -> 1.000; seconds 10-20 of formats/Boxing_Toes replayed a 0.57 s loop 17 times
     /// (coverage 0.996, joint speed 0.93) and now plays 1 s loops (1.000, 0.99); cmu/01_03
     /// 24-36 s largest step 1.29 -> 1.00 of the source's; formats/A_test 11-22 s speed 0.93 ->
-    /// 1.00; cmu_salsa_10, whose short loops had cheap cuts, 1.00 -> 0.98 of its distinctive
-    /// windows intact.
+    /// 1.00; cmu_salsa_10, whose shorter loops had cheap cuts, joint speed 1.00 -> 1.06 and
+    /// jerk 1.7 -> 2.2x the source's.
     pub min_loop_secs: f64,
     /// Expansions: when the loops found cannot land on the target within the speed slack
     /// (a clip of a few seconds has one or two, and the cheapest one's length rarely fits),
