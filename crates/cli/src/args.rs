@@ -82,7 +82,7 @@ pub(crate) struct EvalArgs {
     #[arg(long)]
     pub(crate) json: bool,
     /// Compare at the source's own frame rate even above 40 fps (by default such clips are
-    /// compared at 30 fps; at 120 fps this takes about 16 times as long).
+    /// compared at 30 fps; slower: the window comparison grows with the square of the rate).
     #[arg(long)]
     pub(crate) own_rate: bool,
 }
