@@ -807,7 +807,7 @@ pub(crate) fn retime_content(
     // The settings `plan` was drawn with by `plan::plan`; `None` once another shape replaced it.
     let mut drawn_with = Some(first_config.clone());
     if config.speed_goal > 0.0 && (plan.played_speed - 1.0).abs() > config.speed_goal && !large {
-        let windows_only = protect::windows_only(&windows, frames);
+        let windows_only = windows_tier.clone();
         let chunked_windows_only = protect::chunked_windows_only(&windows, frames, fps);
         let tiers = [
             protected.clone(),
@@ -903,7 +903,7 @@ pub(crate) fn retime_content(
         };
         let before = plan.played_speed;
         let relaxed = SpeedRelax { input, target, windows: &windows, goal: config.speed_goal };
-        let tiers = [protected.clone(), protect::windows_only(&windows, frames)];
+        let tiers = [protected.clone(), windows_tier.clone()];
         let make = |input: &PlanInput<'_>, target: usize| shape(input, target, &config.plan);
         (plan, protected) = relaxed.alternative(plan, protected, tiers, make)?;
         if plan.played_speed != before {

@@ -538,7 +538,7 @@ mod tests {
         let loops = [Loop { range: 0..15, cost: 0.1 }, Loop { range: 20..25, cost: 10.0 }];
         let energy = [0.0, 0.0];
         let prices = Prices { lambda: 0.0, energy: &energy, slack: 0.1 };
-        let fit = Fit {
+        let edges = Fit {
             lengths: &[15, 5],
             protected: &[10, 0],
             common: 100,
@@ -547,19 +547,13 @@ mod tests {
         };
         assert_eq!(knapsack(&loops, &prices, 3, 45, 55, 50), Some(vec![3, 0]));
         let table = Replays::solve(&loops, &prices, 3, 55);
-        assert_eq!(fit.fitted(&table, (45, 55), 50, false), Some(vec![3, 1]));
+        assert_eq!(edges.fitted(&table, (45, 55), 50, false), Some(vec![3, 1]));
         // Without the dear loop nothing fits.
-        let fit = Fit { lengths: &[15], protected: &[10], ..fit };
+        let fit = Fit { lengths: &[15], protected: &[10], ..edges };
         let table = Replays::solve(&loops[..1], &prices, 3, 55);
         assert_eq!(fit.fitted(&table, (45, 55), 50, false), None);
         // Replays without protected frames fit as the knapsack found them.
-        let fit = Fit {
-            lengths: &[15, 5],
-            protected: &[0, 0],
-            common: 100,
-            base_common: 50,
-            slack: 0.05,
-        };
+        let fit = Fit { protected: &[0, 0], ..edges };
         let table = Replays::solve(&loops, &prices, 3, 55);
         assert_eq!(fit.fitted(&table, (45, 55), 50, false), Some(vec![3, 0]));
     }
