@@ -39,6 +39,16 @@ const RAMP_FRAMES: f64 = 2.0;
 /// Share of the input's detail that frames which do not copy the source get (see [`restore`]).
 const TEXTURE_WEIGHT: f64 = 1.0;
 
+/// Largest residual turn of any joint, radians, that frames which do not copy the source take
+/// as texture. A larger one is no texture but a jump in the source between two 30 fps samples:
+/// many captures start with one frame of a reference pose (a T-pose), and read as texture on
+/// the first frames of a loop back to the clip's start it turned pirouette's root by up to 90
+/// degrees over three output frames (its 2x). *Measured here* (largest residual read as
+/// texture, content 0.5x and 2x): at most 0.34 on nine shared clips (cmu/002_05 2x), but
+/// 0.63 at a jump inside cmu_salsa_10 and 1.58 at pirouette's reference pose; cmu_05_20_daz's
+/// and cmu_martial_04's reference poses give 0.29-0.31, below the bound (still a small turn).
+const MAX_TEXTURE_TURN: f64 = 0.5;
+
 /// Shortest run of faithful output frames, seconds, that [`restore`] reports as kept: shorter
 /// runs are incidental copies (a patch that happens to match), not stretches worth leaving
 /// alone in the clean-up; a 1 s window cannot lie inside one.
@@ -196,6 +206,7 @@ pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f6
         // Frames that do not copy the source get its texture at their own source time: the
         // input's motion between the 30 fps samples (TEXTURE_WEIGHT of it), read along the
         // synthesized frame's own playback (forward from the nearer synthesized frame).
+        let texture = w <= 0.0;
         let (texture_time, w) = if w > 0.0 {
             (source, w)
         } else {
@@ -211,6 +222,10 @@ pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f6
         let source_input = source * stride;
         sample(input, source_input, &mut m_rot, &mut m_tr);
         sample(internal, source, &mut u_rot, &mut u_tr);
+        let largest = (0..joints).map(|j| m_rot[j].angle_between(u_rot[j])).fold(0.0, f64::max);
+        if texture && largest > MAX_TEXTURE_TURN {
+            continue;
+        }
         let heading = output.rotation(frame, 0) * u_rot[0].inverse();
         for joint in 0..joints {
             let mut residual = m_rot[joint] * u_rot[joint].inverse();
@@ -407,6 +422,29 @@ mod tests {
         );
         assert!(was < 0.7 * want, "the round trip smoothed the wobble: {was} of {want}");
         assert!((now / want - 1.0).abs() < 0.05, "texture back: {now} of {want}");
+    }
+
+    #[test]
+    fn a_jump_in_the_source_is_no_texture() {
+        // A reference pose before the motion: the input's first frame turned by 1.5 rad at the
+        // root, as a T-pose frame differs from the capture after it.
+        let mut input = wobbly_120();
+        input.set_rotation(0, 0, DQuat::from_rotation_y(1.5) * input.rotation(1, 0));
+        let times: Vec<f64> = (0..20).map(f64::from).collect();
+        let out_len = 4 * times.len() - 3;
+        // Not a copy (a blend into the clip's start): joint 3 bent a little further.
+        let bend = DQuat::from_rotation_z(0.1);
+        let (before, output, _) = round_trip(&input, times, |synthesized| {
+            for k in 0..synthesized.num_frames() {
+                synthesized.set_rotation(k, 3, bend * synthesized.rotation(k, 3));
+            }
+        });
+        // No output frame's root turns from the resampled one by more than the texture's bound:
+        // the jump between the first two 30 fps samples is not read as texture.
+        for frame in 0..out_len {
+            let turn = output.rotation(frame, 0).angle_between(before.rotation(frame, 0));
+            assert!(turn <= MAX_TEXTURE_TURN, "frame {frame}: root turned by {turn}");
+        }
     }
 
     #[test]

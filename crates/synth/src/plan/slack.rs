@@ -1,9 +1,10 @@
 //! From a route (source runs in output order) to pieces of exactly N output frames: runs split
-//! where protection changes, protected pieces at speed 1, common pieces sharing one speed within
-//! the slack (an expansion's replays only, when they can take it; the first pass then plays at
-//! speed 1) (at most +-5 % by default, below what viewers notice), and a blend length per cut
-//! chosen from the mismatch of its windows (after the cut, or before it when the later piece is
-//! protected or starts a loop's last pass).
+//! where protection changes, protected pieces at speed 1 (but for replays, below), common pieces
+//! sharing one speed within the slack (at most +-5 % by default, below what viewers notice; an
+//! expansion's replays before a loop's last pass first, then those of protected frames too, when
+//! they can take it, so that the first pass and the last play at speed 1: see [`TIERS`]), and a
+//! blend length per cut chosen from the mismatch of its windows (after the cut, or before it
+//! when the later piece is protected or starts a loop's last pass).
 //!
 //! The common pieces are sampled as one timeline: with `c` common source frames and `m` common
 //! output frames, output sample k sits at `k * c / m` along the concatenated common pieces
@@ -30,6 +31,8 @@ struct Part {
     protected: bool,
     replay: bool,
     cut: Option<(usize, usize)>,
+    /// A replay that may take the slack: one whose pass is cut before fresh frames.
+    free: bool,
 }
 
 fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
@@ -45,7 +48,8 @@ fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
         for f in run.start + 1..=run.end {
             if f == run.end || protected[f] != protected[start] || f == reach {
                 let (source, replay) = (start..f, start < reach);
-                parts.push(Part { source, protected: protected[start], replay, cut: cut.take() });
+                let protected = protected[start];
+                parts.push(Part { source, protected, replay, cut: cut.take(), free: false });
                 start = f;
             }
         }
@@ -71,6 +75,28 @@ fn last_passes(parts: &[Part]) -> Vec<bool> {
     last
 }
 
+/// Which parts may take the slack, in order of preference: the replays of common frames before a
+/// loop's last pass; those and the replays of protected frames before it; every replay of
+/// common frames; every common part.
+const TIERS: [fn(&Part) -> bool; 4] =
+    [|p| !p.protected && p.free, |p| p.free, |p| !p.protected && p.replay, |p| !p.protected];
+
+/// Per part: whether it is a replay that plays on, without a cut, into frames not played
+/// before (the last pass of a loop). Windows that run from a loop on past its end play whole
+/// only there, so such replays do not take the slack.
+fn plays_on(parts: &[Part]) -> Vec<bool> {
+    let mut on = vec![false; parts.len()];
+    let mut fresh_ahead = false;
+    for (i, part) in parts.iter().enumerate().rev() {
+        fresh_ahead |= !part.replay;
+        on[i] = part.replay && fresh_ahead;
+        if part.cut.is_some() {
+            fresh_ahead = false;
+        }
+    }
+    on
+}
+
 /// Builds the pieces of `route` for `target` output frames.
 pub(crate) fn build(
     context: &Context,
@@ -79,29 +105,37 @@ pub(crate) fn build(
     target: usize,
     config: &PlanConfig,
 ) -> Result<Built, PlanError> {
-    let parts = split(route, protected);
+    let mut parts = split(route, protected);
+    // A replay that plays on into fresh frames counts as a first pass here.
+    let on = plays_on(&parts);
+    for (part, on) in parts.iter_mut().zip(on) {
+        part.free = part.replay && !on;
+    }
     let total = |f: &dyn Fn(&Part) -> bool| -> usize {
         parts.iter().filter(|p| f(p)).map(|p| p.source.len()).sum()
     };
-    let kept = total(&|p| p.protected);
     let infeasible = |reason: &str| PlanError::Infeasible { target, reason: reason.into() };
     let slack_ok = |input: usize, output: usize| {
         (input == 0) == (output == 0)
             && (output == 0
                 || (input as f64 / output as f64 - 1.0).abs() <= config.max_speed_slack + 1e-9)
     };
-    // The slack goes to the replays of an expansion when they can take it, so that every source
-    // frame plays once at its own speed (a 1.6 % slower first pass had lifted the best match of
-    // some of 01_01's 1 s windows just over the coverage threshold); else to all common pieces.
-    let fixed = total(&|p| !p.protected && !p.replay);
-    let replays_take_it = {
-        let replayed = total(&|p| !p.protected && p.replay);
-        replayed > 0 && target >= kept + fixed && slack_ok(replayed, target - kept - fixed)
+    // The slack goes to the first tier that can take it within its bound (`TIERS`): to the
+    // replays of an expansion, so that every source frame plays once at its own speed (a 1.6 %
+    // slower first pass had lifted the best match of some of 01_01's 1 s windows just over the
+    // coverage threshold), not to a loop's last pass, where the windows that run on past the
+    // loop's end play whole (Boxing_Toes 20-30 s at 2x: coverage 0.996 -> 1); where a loop
+    // replays protected frames (one into the distinctive windows' edges), to those replays too
+    // before the first pass (pirouette's 2x: its last common piece had played 5 % fast and its
+    // last 1 s window went unmatched); else to all common pieces.
+    let fits = |tier: &fn(&Part) -> bool| {
+        let (input, fixed) = (total(tier), total(&|p| !tier(p)));
+        input > 0 && target >= fixed && slack_ok(input, target - fixed)
     };
-    let stretched = |p: &Part| !p.protected && (p.replay || !replays_take_it);
+    let stretched = TIERS.into_iter().find(fits).unwrap_or(TIERS[3]);
     let common_in = total(&stretched);
     let common_out = target
-        .checked_sub(kept + if replays_take_it { fixed } else { 0 })
+        .checked_sub(total(&|p| !stretched(p)))
         .ok_or_else(|| infeasible("protected frames exceed it"))?;
     if (common_out == 0) != (common_in == 0) {
         return Err(infeasible("no common material to stretch"));

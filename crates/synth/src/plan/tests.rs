@@ -663,6 +663,65 @@ fn a_loops_last_pass_blends_before_its_cut_so_first_and_last_pass_play_exactly()
     assert!(got.dot(lead_in).abs() > got.dot(unblended).abs() - 1e-12, "not blended");
 }
 
+/// (output range, source start, speed) of each piece of `built`.
+fn piece_spans(built: &slack::Built) -> Vec<(Range<usize>, usize, f64)> {
+    let span = |p: &Piece| (p.output_start..p.output_start + p.frames, p.source.start, p.speed);
+    built.pieces.iter().map(span).collect()
+}
+
+#[test]
+fn a_loops_last_pass_takes_no_slack_when_the_earlier_replays_can() {
+    let f = fixture();
+    let config = PlanConfig::default();
+    let context = Context::new(&input(f, &[], &[]), &config).unwrap();
+    // A loop 100..250 over common material, its last pass playing on to 260, five frames short:
+    // the middle pass (150 frames) takes them; the first and the last pass play at speed 1.
+    let protected = vec![false; f.motion.num_frames()];
+    let route = vec![0..250, 100..250, 100..260];
+    let target = route.iter().map(|r| r.len()).sum::<usize>() - 5;
+    let built = slack::build(&context, &route, &protected, target, &config).unwrap();
+    let spans = piece_spans(&built);
+    let last_pass = target - 160;
+    for (output, _, speed) in &spans {
+        if output.end <= 250 || output.start >= last_pass {
+            assert_eq!(*speed, 1.0, "{spans:?}");
+        } else {
+            assert!(*speed > 1.0, "{spans:?}");
+        }
+    }
+    assert_eq!(spans.last().unwrap().0.end, target);
+}
+
+#[test]
+fn replays_of_protected_frames_take_the_slack_the_common_replays_cannot() {
+    let f = fixture();
+    let config = PlanConfig::default();
+    let context = Context::new(&input(f, &[], &[]), &config).unwrap();
+    // A loop 150..250 into protected frames 150..240, played three times more, the last pass
+    // playing on to 300; eight frames short. Its common replays (20 frames) cannot take that
+    // within the slack, so the protected replays before the last pass share it: the first pass
+    // and the last play at speed 1 (windows across the loop's ends play whole there), and no
+    // first-pass common frame is sped up.
+    let mut protected = vec![false; f.motion.num_frames()];
+    protected[150..240].fill(true);
+    let route = vec![0..250, 150..250, 150..250, 150..300];
+    let target = route.iter().map(|r| r.len()).sum::<usize>() - 8;
+    let built = slack::build(&context, &route, &protected, target, &config).unwrap();
+    let spans = piece_spans(&built);
+    let last_pass = target - 150;
+    let mut sped_up = 0;
+    for (output, source, speed) in &spans {
+        if output.end <= 250 || output.start >= last_pass {
+            assert_eq!(*speed, 1.0, "{spans:?}");
+        } else {
+            assert!((speed - 1.0).abs() <= config.max_speed_slack + 1e-9, "{spans:?}");
+            sped_up += usize::from(*speed > 1.0 && (150..240).contains(source));
+        }
+    }
+    assert!(sped_up > 0, "no protected replay took the slack: {spans:?}");
+    assert_eq!(spans.last().unwrap().0.end, target);
+}
+
 #[test]
 fn expansions_put_the_speed_slack_on_the_replays() {
     let f = fixture();
@@ -684,9 +743,11 @@ fn expansions_put_the_speed_slack_on_the_replays() {
         let shares =
             |&(s, frames): &(f64, usize)| (s - p.common_speed).abs() <= 1.0 / frames as f64 + 1e-9;
         if first.iter().all(|&(s, _)| s == 1.0) {
-            // Replays take the slack: all at the plan's common speed.
-            assert!(replays.iter().all(shares), "{target}: {replays:?}");
-            replay_mode += usize::from(p.common_speed != 1.0);
+            // Replays take the slack: at the plan's common speed, but for those of a loop's
+            // last pass, which play on into fresh frames at speed 1.
+            assert!(replays.iter().all(|r| shares(r) || r.0 == 1.0), "{target}: {replays:?}");
+            let sped = replays.iter().any(|&(s, _)| s != 1.0);
+            replay_mode += usize::from(p.common_speed != 1.0 && sped);
         } else {
             // They could not (the slack would exceed its bound): every common piece shares it.
             assert!(first.iter().chain(&replays).all(shares), "{target}");
