@@ -578,3 +578,24 @@ fn the_report_says_what_the_kept_plan_gave_up() {
     assert!(claims.iter().all(|&c| c <= kept), "{claims:?} against {kept} kept");
     assert_eq!(claims.last(), Some(&kept), "{:?}", content.relaxed);
 }
+
+/// cmu/01_03 12-24 s (120 fps) at 2x: its only loop over common material (1.1 s) replayed ten
+/// times reached the length only with the first pass stretched 4% (coverage 0.976: two 1 s
+/// windows unmatched); eleven replays take the slack alone, so every first pass plays at speed 1
+/// and every distinctive window plays whole.
+#[test]
+fn an_expansion_replays_once_more_for_the_replays_to_take_the_slack() {
+    let test = "an_expansion_replays_once_more_for_the_replays_to_take_the_slack";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_03.bvh") else { return };
+    let motion = sub_clip(&path, 1440..2880);
+    let content = content_at_2x(&motion).content.expect("a content-aware plan");
+    let mut reach = 0;
+    for piece in &content.plan.pieces {
+        if piece.source.start >= reach {
+            assert_eq!(piece.speed, 1.0, "a first pass sped up or slowed: {piece:?}");
+        }
+        reach = reach.max(piece.source.end);
+    }
+    let windows = windows_at_synthesis_rate(&motion);
+    assert_eq!(whole_windows(content.plan.time_map().times(), &windows), windows.len());
+}

@@ -25,6 +25,10 @@ use super::summarize::Route;
 use super::{Context, PlanError};
 use crate::runs::runs_where;
 
+/// How many caps above the first that fits the wide bounds the expansion tries for the narrow
+/// ones (the replays alone taking the slack).
+const NARROW_EXTRA_CAPS: usize = 2;
+
 /// Replays per loop and the replay cap they needed.
 type Counts = (Vec<usize>, usize);
 
@@ -117,6 +121,11 @@ pub(crate) fn expand(
             // tables per plan).
             let all_loops: usize = loops.iter().map(|l| l.range.len()).sum();
             let mut cap = config.max_replays.max(low.div_ceil(all_loops.max(1)));
+            // A cap that allows only the wide bounds is raised a few times more for the narrow
+            // ones: a loop replayed once more may land within the replays' own slack (cmu/01_03
+            // 12-24 s at 2x: ten replays of its only loop stretched the first pass 4 %, eleven
+            // take the slack alone).
+            let mut wide_only: Option<(Vec<usize>, f64, usize)> = None;
             loop {
                 let table = Replays::solve(loops, &prices, cap, high);
                 let wide = fit.fitted(&table, (low, high), wanted, false).map(|c| {
@@ -130,18 +139,27 @@ pub(crate) fn expand(
                         let mean = mean_of(&c);
                         (c, mean)
                     });
+                let wide = match (wide, wide_only.take()) {
+                    (_, Some((counts, mean, at))) => Some((counts, mean, at)),
+                    (Some((counts, mean)), None) => Some((counts, mean, cap)),
+                    (None, None) => None,
+                };
                 let found = match (narrow, wide) {
                     (Some(n), Some(w)) if n.1.abs() > w.1.abs() + 0.5 * config.speed_tolerance => {
                         Some(w)
                     }
-                    (Some(n), _) => Some(n),
+                    (Some(n), _) => Some((n.0, n.1, cap)),
+                    (None, Some(w)) if cap < w.2 + NARROW_EXTRA_CAPS => {
+                        wide_only = Some(w);
+                        None
+                    }
                     (None, w) => w,
                 };
-                if let Some((counts, mean)) = found {
-                    return Ok(Some(((counts, cap), mean)));
+                if let Some((counts, mean, at)) = found {
+                    return Ok(Some(((counts, at), mean)));
                 }
                 if cap * shortest > high + shortest {
-                    return Ok(None);
+                    return Ok(wide_only.map(|(counts, mean, at)| ((counts, at), mean)));
                 }
                 cap += 1;
             }
