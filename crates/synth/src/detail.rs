@@ -40,13 +40,11 @@ const RAMP_FRAMES: f64 = 2.0;
 const TEXTURE_WEIGHT: f64 = 1.0;
 
 /// Largest residual turn of any joint, radians, that frames which do not copy the source take
-/// as texture. A larger one is no texture but a jump in the source between two 30 fps samples:
-/// many captures start with one frame of a reference pose (a T-pose), and read as texture on
-/// the first frames of a loop back to the clip's start it turned pirouette's root by up to 90
-/// degrees over three output frames (its 2x). *Measured here* (largest residual read as
-/// texture, content 0.5x and 2x): at most 0.34 on nine shared clips (cmu/002_05 2x), but
-/// 0.63 at a jump inside cmu_salsa_10 and 1.58 at pirouette's reference pose; cmu_05_20_daz's
-/// and cmu_martial_04's reference poses give 0.29-0.31, below the bound (still a small turn).
+/// as texture. A larger one is no texture but a jump in the source between two 30 fps samples
+/// (*measured here*, largest residual read as texture at content 0.5x and 2x before the leading
+/// reference pose was set aside, [`crate::reference`]: at most 0.34 on nine shared clips,
+/// cmu/002_05 2x; 0.63 at a jump inside cmu_salsa_10, and 1.58 at pirouette's T-pose frame,
+/// which turned its root by 90 degrees over three output frames after its first seam at 2x).
 const MAX_TEXTURE_TURN: f64 = 0.5;
 
 /// Shortest run of faithful output frames, seconds, that [`restore`] reports as kept: shorter

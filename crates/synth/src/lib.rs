@@ -8,6 +8,7 @@
 //! - [`patch`]: patch-based synthesis (GenMM), multi-scale match-and-blend;
 //! - [`resample`]: the frame removal / duplication baseline;
 //! - [`seam`]: the seam-carving baseline along time;
+//! - [`reference`]: a leading reference pose (a T-pose frame before the motion);
 //! - [`speed_check`]: the patch method's check that its result keeps the source's joint speed.
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
@@ -20,6 +21,7 @@ pub mod matrix;
 pub mod patch;
 pub mod pipeline;
 pub mod plan;
+pub mod reference;
 pub mod resample;
 mod runs;
 pub mod seam;

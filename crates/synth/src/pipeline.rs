@@ -29,6 +29,7 @@ use crate::ends;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
 use crate::plan::{self, CostTables, PlanConfig, PlanError, PlanInput};
+use crate::reference;
 use crate::resample;
 use crate::seam::{self, SeamConfig};
 use crate::speed_check::{self, Alternative, SpeedCheck, SpeedMeter};
@@ -193,6 +194,18 @@ pub struct Retimed {
     pub fallback: Option<String>,
     /// What the patch method's speed check measured and chose, when it ran.
     pub speed_check: Option<SpeedCheck>,
+    /// What became of a reference pose the input started with (a T-pose frame before the
+    /// motion): `None` when it had none.
+    pub reference_pose: Option<ReferencePose>,
+}
+
+/// A leading reference pose ([`reference`]): the method worked on the clip with that frame
+/// replaced by the next one, and the result got it back as its first frame when it starts with
+/// the clip's start (the file then starts as the input does), else left it out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct ReferencePose {
+    /// Whether the result's first frame is the input's reference pose.
+    pub kept: bool,
 }
 
 /// Measures consecutive stages.
@@ -221,7 +234,9 @@ pub fn retime(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Retimed, RetimeError> {
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
-    match &config.method {
+    let (input, working) = (motion, reference::without_reference_pose(motion));
+    let motion = working.as_ref().unwrap_or(input);
+    let retimed = match &config.method {
         Method::Resample => {
             let mut watch = Stopwatch::new();
             let map = resample::frame_map(motion.num_frames(), target);
@@ -239,7 +254,52 @@ pub fn retime(
         Method::Patch(_) | Method::Content(_) => {
             synthesize(motion, target, config, codebook, progress, None)
         }
+    }?;
+    Ok(with_reference_pose(retimed, input, working.is_some()))
+}
+
+/// Largest joint rotation difference, radians, at which an output frame counts as a copy of the
+/// input's frame for putting a reference pose back.
+const COPY_ANGLE: f64 = 1e-6;
+
+/// A result of `motion` retimed without its leading reference pose (`replaced`): the pose goes
+/// back as the result's first frame when that frame plays the clip's start, placed as the
+/// method placed the frame after it; no output frame counts as a copy of the input's first.
+fn with_reference_pose(mut retimed: Retimed, motion: &Motion, replaced: bool) -> Retimed {
+    if !replaced || motion.num_frames() < 2 {
+        return retimed;
     }
+    for copy in retimed.copies.iter_mut().filter(|c| **c == Some(0)) {
+        *copy = None;
+    }
+    // The pose goes back only before a copy of the input's frames after it, so that the step
+    // from it to the result's next frames is the input's own (put back before any start, a
+    // patch expansion's first step grew to 1.2-1.6 times the input's largest).
+    let frames = (motion.fps() / SYNTHESIS_FPS).ceil().max(1.0) as usize + 1;
+    let out = &retimed.motion;
+    let copied = |k: usize| {
+        k < out.num_frames()
+            && k < motion.num_frames()
+            && (1..motion.num_joints())
+                .all(|j| out.rotation(k, j).angle_between(motion.rotation(k, j)) < COPY_ANGLE)
+    };
+    let starts =
+        retimed.time_map.times().first().is_some_and(|&t| t < 0.5) && (1..=frames).all(copied);
+    if starts {
+        let out = &mut retimed.motion;
+        let turn = out.rotation(0, 0) * motion.rotation(1, 0).inverse();
+        out.set_rotation(0, 0, turn * motion.rotation(0, 0));
+        for joint in 1..motion.num_joints() {
+            out.set_rotation(0, joint, motion.rotation(0, joint));
+        }
+        let offset = motion.translation(0, 0) - motion.translation(1, 0);
+        out.set_translation(0, 0, out.translation(0, 0) + turn * offset);
+        for &joint in motion.translated_joints().iter().skip(1) {
+            out.set_translation(0, joint, motion.translation(0, joint));
+        }
+    }
+    retimed.reference_pose = Some(ReferencePose { kept: starts });
+    retimed
 }
 
 fn view(features: &FeatureMatrix) -> Result<MatrixRef<'_>, RetimeError> {
@@ -275,6 +335,7 @@ fn from_time_map(
         content: None,
         fallback: None,
         speed_check: None,
+        reference_pose: None,
     })
 }
 
@@ -484,6 +545,7 @@ fn synthesize(
         content: synthesized.content,
         fallback: synthesized.fallback,
         speed_check: synthesized.speed_check,
+        reference_pose: None,
     })
 }
 
@@ -614,7 +676,16 @@ pub fn retime_external(
     run: &mut ExternalSynthesis<'_>,
 ) -> Result<Retimed, RetimeError> {
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
-    synthesize(motion, target, config, None, &mut |_| {}, Some((method, run)))
+    let (input, working) = (motion, reference::without_reference_pose(motion));
+    let retimed = synthesize(
+        working.as_ref().unwrap_or(input),
+        target,
+        config,
+        None,
+        &mut |_| {},
+        Some((method, run)),
+    )?;
+    Ok(with_reference_pose(retimed, input, working.is_some()))
 }
 
 fn synthesize_external(

@@ -133,7 +133,10 @@ fn a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed() 
     let test = "a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
     let motion = load(&path);
-    let source = speed_at_synthesis_rate(&motion);
+    // The clip starts with a T-pose frame: the methods, and their speed check, work without it
+    // (mosum_synth::reference), so the figures are measured against the clip without it too.
+    let working = mosum_synth::reference::without_reference_pose(&motion);
+    let source = speed_at_synthesis_rate(&working.expect("a reference pose"));
     let run = |speed_check: f64| {
         let patch = PatchConfig { speed_check, ..PatchConfig::default() };
         let config = RetimeConfig::new(TargetLength::Scale(0.5), Method::Patch(patch));
@@ -153,6 +156,9 @@ fn a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed() 
     let chosen = &check.candidates[check.chosen];
     assert!((chosen.speed_ratio - 1.0).abs() < (first.speed_ratio - 1.0).abs());
     // The unchecked run is the first candidate, and the figures are the output's own.
+    for result in [&off, &on] {
+        assert_eq!(result.reference_pose.map(|r| r.kept), Some(false), "not a copy of the start");
+    }
     let ratio = |m: &Motion| speed_at_synthesis_rate(m) / source;
     let (was, now) = (ratio(&off.motion), ratio(&on.motion));
     eprintln!("speed at the synthesis rate: {was:.3} -> {now:.3}");
@@ -229,21 +235,23 @@ fn the_content_methods_patch_fallback_is_checked_for_speed_too() {
 }
 
 #[test]
-fn a_plan_rendered_in_pose_space_keeps_the_travel_that_a_feature_crossfade_loses() {
-    let test = "a_plan_rendered_in_pose_space_keeps_the_travel_that_a_feature_crossfade_loses";
+fn a_plan_rendered_in_pose_space_plays_a_too_fast_summary_at_the_source_speed() {
+    let test = "a_plan_rendered_in_pose_space_plays_a_too_fast_summary_at_the_source_speed";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_03.bvh") else { return };
     // The first 12 s of cmu/01_03 (120 fps): measured here, the syntheses of its 0.5x summary
-    // play at 1.23-1.29 of its speed at 30 fps, the balanced plan polished in feature space at
-    // 0.87 (its root wanders off over the crossfades and the in-place clamp shortens it), the
-    // same plan rendered in pose space at 1.00.
+    // play at 1.18-1.26 of its speed at 30 fps, the balanced plan rendered in pose space at
+    // 1.03. (Before its T-pose frame was set aside, `mosum_synth::reference`, the same plan
+    // polished in feature space played at 0.87: its root wandered off over the crossfades and
+    // the in-place clamp shortened it; now both play at 1.03.)
     let motion = sub_clip(&path, 0..1440);
     let check = checked_patch(&motion, 0.5);
     let named = |part: &str| check.candidates.iter().find(|c| c.name.contains(part)).unwrap();
-    let (polished, rendered) = (named("plan, polished"), named("plan, rendered"));
+    let rendered = named("plan, rendered");
     let error = |c: &mosum_synth::speed_check::Candidate| {
         (c.speed_ratio - 1.0).abs().max((c.speed_ratio_resampled.unwrap() - 1.0).abs())
     };
-    assert!(error(rendered) < 0.06 && error(polished) > 0.1, "{check:?}");
+    assert!(error(rendered) < 0.06, "{check:?}");
+    assert!(error(&check.candidates[0]) > 0.1, "{check:?}");
     // Kept: the rendered plan, or another candidate nearer the source's speed.
     assert!(error(&check.candidates[check.chosen]) <= error(rendered), "{check:?}");
 }
@@ -554,16 +562,16 @@ fn a_kept_end_plays_on_to_the_inputs_last_frames() {
     }
 }
 
-/// The first 12 s of cmu/01_03 (120 fps) at 2x: no plan keeps every protected frame, and the
-/// report's list of what was given up ends with the kept plan's own shortfall, not with those
-/// of the attempts it beat (measured here: it said "0 of 218 protected frames kept" of a last
-/// resort while its plan kept 179).
+/// cmu/01_03 12-24 s (120 fps) at 0.5x: no plan keeps every protected frame, and the report's
+/// list of what was given up ends with the kept plan's own shortfall, not with those of the
+/// attempts it beat (measured here on 0-12 s at 2x, before its T-pose frame was set aside: it
+/// said "0 of 218 protected frames kept" of a last resort while its plan kept 179).
 #[test]
 fn the_report_says_what_the_kept_plan_gave_up() {
     let test = "the_report_says_what_the_kept_plan_gave_up";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_03.bvh") else { return };
-    let motion = sub_clip(&path, 0..1440);
-    let content = content_at_2x(&motion).content.expect("a content-aware plan");
+    let motion = sub_clip(&path, 1440..2880);
+    let content = content_at(&motion, 0.5).content.expect("a content-aware plan");
     eprintln!("relaxed: {:?}", content.relaxed);
     let kept: usize = content
         .plan

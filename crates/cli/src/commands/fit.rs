@@ -64,6 +64,7 @@ pub(crate) fn fit_one(
         "speed_check": retimed.speed_check,
         "cleanup": retimed.cleanup,
         "content": retimed.content,
+        "reference_pose": retimed.reference_pose,
         "timings_secs": {
             "stages": retimed.timings,
             "to_layout": layout_secs,

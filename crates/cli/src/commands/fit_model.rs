@@ -113,6 +113,7 @@ fn run_loaded(args: &FitArgs, model_path: &Path, ui: &Ui, started: Instant) -> R
             "output_frames": frames,
             "synthesis_fps": retimed.synthesis_fps,
             "cleanup": retimed.cleanup,
+            "reference_pose": retimed.reference_pose,
             "timings_secs": { "stages": retimed.timings, "run": run_secs, "total": started.elapsed().as_secs_f64() },
             "source_times": retimed.time_map.times(),
         });

@@ -1,0 +1,88 @@
+//! A leading reference pose (a T-pose frame before the motion): the methods work without it,
+//! and the result starts with it again when it starts with a copy of the clip's start.
+
+use mosum_bvh::{ReadOptions, parse};
+use mosum_motion::demo::{DemoConfig, demo};
+use mosum_motion::{DQuat, Motion};
+use mosum_synth::pipeline::ReferencePose;
+use mosum_synth::{Method, RetimeConfig, TargetLength, retime};
+
+/// The demo with its first frame set to the rest pose (every joint unrotated).
+fn demo_with_rest_frame() -> Motion {
+    let mut motion = demo(&DemoConfig::default()).motion;
+    for joint in 0..motion.num_joints() {
+        motion.set_rotation(0, joint, DQuat::IDENTITY);
+    }
+    motion
+}
+
+fn fit(motion: &Motion, scale: f64, method: Method) -> mosum_synth::Retimed {
+    let config = RetimeConfig::new(TargetLength::Scale(scale), method);
+    retime(motion, &config, None, &mut |_| {}).unwrap()
+}
+
+/// Largest local rotation change of any joint from `frame` to `frame + 1`, radians.
+fn turn(motion: &Motion, frame: usize) -> f64 {
+    (0..motion.num_joints())
+        .map(|j| motion.rotation(frame, j).angle_between(motion.rotation(frame + 1, j)))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_result_that_starts_with_the_clips_start_starts_with_its_reference_pose() {
+    let motion = demo_with_rest_frame();
+    let result = fit(&motion, 2.0, Method::default());
+    assert_eq!(result.reference_pose, Some(ReferencePose { kept: true }));
+    let out = &result.motion;
+    for joint in 1..motion.num_joints() {
+        assert!(out.rotation(0, joint).angle_between(DQuat::IDENTITY) < 1e-9, "joint {joint}");
+    }
+    // The first step is the input's own, and no later frame returns to the rest pose.
+    assert!((turn(out, 0) - turn(&motion, 0)).abs() < 1e-6);
+    let largest_after = (1..motion.num_frames() - 1).map(|f| turn(&motion, f)).fold(0.0, f64::max);
+    for frame in 1..out.num_frames() - 1 {
+        assert!(turn(out, frame) <= largest_after + 1e-6, "frame {frame}: {}", turn(out, frame));
+    }
+}
+
+#[test]
+fn a_result_that_does_not_start_with_a_copy_leaves_the_reference_pose_out() {
+    // Frame removal to half the length shows input frames 0, 2, 4...: its first step is no
+    // copy of the input's, so the rest pose stays out and frame 0 holds the pose of frame 1.
+    let motion = demo_with_rest_frame();
+    let result = fit(&motion, 0.5, Method::Resample);
+    assert_eq!(result.reference_pose, Some(ReferencePose { kept: false }));
+    for joint in 0..motion.num_joints() {
+        assert_eq!(result.motion.rotation(0, joint), motion.rotation(1, joint));
+    }
+    assert_eq!(result.copies[0], None, "frame 0 is no copy of the input's frame 0");
+    // A clip without one reports none.
+    let plain = demo(&DemoConfig::default()).motion;
+    assert_eq!(fit(&plain, 0.5, Method::Resample).reference_pose, None);
+}
+
+/// dance/pirouette.bvh (a CMU capture, 120 fps, that starts with a T-pose frame) at 2x: its
+/// plan loops back to the clip's start, where the reference pose had been blended in and read
+/// as texture, swinging the root by 90 degrees (1.6 rad) over three frames after the first
+/// seam. No frame after the first turns any joint further than the input's largest step after
+/// its own first (0.62 rad).
+#[test]
+fn a_loop_back_to_the_start_does_not_bring_in_the_reference_pose() {
+    let test = "a_loop_back_to_the_start_does_not_bring_in_the_reference_pose";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/pirouette.bvh") else { return };
+    let bytes = std::fs::read(&path).unwrap();
+    let motion = parse(&bytes, &ReadOptions::default()).unwrap().file.to_motion().unwrap();
+    let result = fit(&motion, 2.0, Method::default());
+    assert!(result.reference_pose.is_some());
+    let out = &result.motion;
+    let largest = (1..motion.num_frames() - 1).map(|f| turn(&motion, f)).fold(0.0, f64::max);
+    let worst = (1..out.num_frames() - 1)
+        .map(|f| (turn(out, f), f))
+        .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+    assert!(
+        worst.0 <= largest + 1e-6,
+        "frame {}: {} against the input's {largest}",
+        worst.1,
+        worst.0
+    );
+}
