@@ -220,8 +220,7 @@ pub(crate) fn restore(output: &mut Motion, sources: Sources<'_>, out_times: &[f6
         let source_input = source * stride;
         sample(input, source_input, &mut m_rot, &mut m_tr);
         sample(internal, source, &mut u_rot, &mut u_tr);
-        let largest = (0..joints).map(|j| m_rot[j].angle_between(u_rot[j])).fold(0.0, f64::max);
-        if texture && largest > MAX_TEXTURE_TURN {
+        if texture && (0..joints).any(|j| m_rot[j].angle_between(u_rot[j]) > MAX_TEXTURE_TURN) {
             continue;
         }
         let heading = output.rotation(frame, 0) * u_rot[0].inverse();

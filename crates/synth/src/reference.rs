@@ -26,7 +26,7 @@ pub const MIN_TURN: f64 = 0.1;
 
 /// The largest local rotation change (radians, root included) of any joint from `frame` to
 /// `frame + 1`.
-fn largest_turn(motion: &Motion, frame: usize) -> f64 {
+pub fn largest_turn(motion: &Motion, frame: usize) -> f64 {
     (0..motion.num_joints())
         .map(|j| motion.rotation(frame, j).angle_between(motion.rotation(frame + 1, j)))
         .fold(0.0, f64::max)

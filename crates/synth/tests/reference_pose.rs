@@ -5,6 +5,7 @@ use mosum_bvh::{ReadOptions, parse};
 use mosum_motion::demo::{DemoConfig, demo};
 use mosum_motion::{DQuat, Motion};
 use mosum_synth::pipeline::ReferencePose;
+use mosum_synth::reference::largest_turn as turn;
 use mosum_synth::{Method, RetimeConfig, TargetLength, retime};
 
 /// The demo with its first frame set to the rest pose (every joint unrotated).
@@ -19,13 +20,6 @@ fn demo_with_rest_frame() -> Motion {
 fn fit(motion: &Motion, scale: f64, method: Method) -> mosum_synth::Retimed {
     let config = RetimeConfig::new(TargetLength::Scale(scale), method);
     retime(motion, &config, None, &mut |_| {}).unwrap()
-}
-
-/// Largest local rotation change of any joint from `frame` to `frame + 1`, radians.
-fn turn(motion: &Motion, frame: usize) -> f64 {
-    (0..motion.num_joints())
-        .map(|j| motion.rotation(frame, j).angle_between(motion.rotation(frame + 1, j)))
-        .fold(0.0, f64::max)
 }
 
 #[test]

@@ -125,13 +125,15 @@ pub(crate) fn expand(
             // ones: a loop replayed once more may land within the replays' own slack (cmu/01_03
             // 12-24 s at 2x: ten replays of its only loop stretched the first pass 4 %, eleven
             // take the slack alone).
-            let mut wide_only: Option<(Vec<usize>, f64, usize)> = None;
+            let mut first_wide: Option<(Vec<usize>, f64, usize)> = None;
             loop {
                 let table = Replays::solve(loops, &prices, cap, high);
-                let wide = fit.fitted(&table, (low, high), wanted, false).map(|c| {
-                    let mean = mean_of(&c);
-                    (c, mean)
-                });
+                if first_wide.is_none() {
+                    first_wide = fit.fitted(&table, (low, high), wanted, false).map(|c| {
+                        let mean = mean_of(&c);
+                        (c, mean, cap)
+                    });
+                }
                 let narrow = (tight.0 <= tight.1)
                     .then(|| fit.fitted(&table, tight, wanted, true))
                     .flatten()
@@ -139,27 +141,19 @@ pub(crate) fn expand(
                         let mean = mean_of(&c);
                         (c, mean)
                     });
-                let wide = match (wide, wide_only.take()) {
-                    (_, Some((counts, mean, at))) => Some((counts, mean, at)),
-                    (Some((counts, mean)), None) => Some((counts, mean, cap)),
-                    (None, None) => None,
-                };
-                let found = match (narrow, wide) {
+                let wide = |(counts, mean, at): (Vec<usize>, f64, usize)| ((counts, at), mean);
+                match (narrow, &first_wide) {
                     (Some(n), Some(w)) if n.1.abs() > w.1.abs() + 0.5 * config.speed_tolerance => {
-                        Some(w)
+                        return Ok(first_wide.map(wide));
                     }
-                    (Some(n), _) => Some((n.0, n.1, cap)),
-                    (None, Some(w)) if cap < w.2 + NARROW_EXTRA_CAPS => {
-                        wide_only = Some(w);
-                        None
+                    (Some((counts, mean)), _) => return Ok(Some(((counts, cap), mean))),
+                    (None, Some(w)) if cap >= w.2 + NARROW_EXTRA_CAPS => {
+                        return Ok(first_wide.map(wide));
                     }
-                    (None, w) => w,
-                };
-                if let Some((counts, mean, at)) = found {
-                    return Ok(Some(((counts, at), mean)));
+                    _ => {}
                 }
                 if cap * shortest > high + shortest {
-                    return Ok(wide_only.map(|(counts, mean, at)| ((counts, at), mean)));
+                    return Ok(first_wide.map(wide));
                 }
                 cap += 1;
             }

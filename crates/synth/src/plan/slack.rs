@@ -31,8 +31,22 @@ struct Part {
     protected: bool,
     replay: bool,
     cut: Option<(usize, usize)>,
-    /// A replay that may take the slack: one whose pass is cut before fresh frames.
-    free: bool,
+    /// Whether its pass plays on, before the next cut, into frames not played before (a part
+    /// that is no replay follows, itself included): for a replay, the last pass of a loop.
+    plays_on: bool,
+}
+
+impl Part {
+    /// A replay that may take the slack: one whose pass is cut before fresh frames (windows
+    /// that run from a loop on past its end play whole only in its last pass).
+    fn free(&self) -> bool {
+        self.replay && !self.plays_on
+    }
+
+    /// Whether its cut jumps back into a loop for the last time.
+    fn starts_last_pass(&self) -> bool {
+        self.cut.is_some_and(|(from, to)| to <= from) && self.plays_on
+    }
 }
 
 fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
@@ -49,7 +63,7 @@ fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
             if f == run.end || protected[f] != protected[start] || f == reach {
                 let (source, replay) = (start..f, start < reach);
                 let protected = protected[start];
-                parts.push(Part { source, protected, replay, cut: cut.take(), free: false });
+                parts.push(Part { source, protected, replay, cut: cut.take(), plays_on: false });
                 start = f;
             }
         }
@@ -59,42 +73,22 @@ fn split(route: &[Range<usize>], protected: &[bool]) -> Vec<Part> {
     parts
 }
 
-/// Per part: whether its cut jumps back into a loop for the last time, that is whether the
-/// pass it starts plays on past the frames played before (a part that is no replay follows
-/// before the next cut).
-fn last_passes(parts: &[Part]) -> Vec<bool> {
-    let mut last = vec![false; parts.len()];
-    for (i, part) in parts.iter().enumerate() {
-        let Some((from, to)) = part.cut else { continue };
-        if to > from {
-            continue;
-        }
-        let pass = parts[i..].iter().enumerate().take_while(|(k, p)| *k == 0 || p.cut.is_none());
-        last[i] = pass.map(|(_, p)| p).any(|p| !p.replay);
-    }
-    last
-}
-
 /// Which parts may take the slack, in order of preference: the replays of common frames before a
 /// loop's last pass; those and the replays of protected frames before it; every replay of
 /// common frames; every common part.
 const TIERS: [fn(&Part) -> bool; 4] =
-    [|p| !p.protected && p.free, |p| p.free, |p| !p.protected && p.replay, |p| !p.protected];
+    [|p| !p.protected && p.free(), |p| p.free(), |p| !p.protected && p.replay, |p| !p.protected];
 
-/// Per part: whether it is a replay that plays on, without a cut, into frames not played
-/// before (the last pass of a loop). Windows that run from a loop on past its end play whole
-/// only there, so such replays do not take the slack.
-fn plays_on(parts: &[Part]) -> Vec<bool> {
-    let mut on = vec![false; parts.len()];
+/// Sets [`Part::plays_on`] of every part.
+fn mark_passes(parts: &mut [Part]) {
     let mut fresh_ahead = false;
-    for (i, part) in parts.iter().enumerate().rev() {
+    for part in parts.iter_mut().rev() {
         fresh_ahead |= !part.replay;
-        on[i] = part.replay && fresh_ahead;
+        part.plays_on = fresh_ahead;
         if part.cut.is_some() {
             fresh_ahead = false;
         }
     }
-    on
 }
 
 /// Builds the pieces of `route` for `target` output frames.
@@ -106,11 +100,7 @@ pub(crate) fn build(
     config: &PlanConfig,
 ) -> Result<Built, PlanError> {
     let mut parts = split(route, protected);
-    // A replay that plays on into fresh frames counts as a first pass here.
-    let on = plays_on(&parts);
-    for (part, on) in parts.iter_mut().zip(on) {
-        part.free = part.replay && !on;
-    }
+    mark_passes(&mut parts);
     let total = |f: &dyn Fn(&Part) -> bool| -> usize {
         parts.iter().filter(|p| f(p)).map(|p| p.source.len()).sum()
     };
@@ -148,13 +138,12 @@ pub(crate) fn build(
     let first_sample = |offset: u128| (offset * m).div_ceil(c.max(1));
     let mut pieces: Vec<Piece> = Vec::with_capacity(parts.len());
     let mut cuts = Vec::new();
-    let last_passes = last_passes(&parts);
     let mut pending_cut = None;
     let mut last_pass = false;
     let (mut output, mut offset) = (0usize, 0u128);
-    for (part, starts_last_pass) in parts.into_iter().zip(last_passes) {
+    for part in parts {
         if part.cut.is_some() {
-            last_pass = starts_last_pass;
+            last_pass = part.starts_last_pass();
         }
         pending_cut = part.cut.or(pending_cut);
         let (frames, start_time, piece_speed) = if !stretched(&part) {
