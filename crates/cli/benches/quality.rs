@@ -7,7 +7,8 @@
 //! `-- --short` runs the same on [`SHORT`] pieces of 4-12 s cut from the clips (the clips that
 //! issue 3 is checked on may be a few seconds long, where a plan has few cut points) and ends
 //! with the figures that miss issue 3's bounds: foot sliding above 1.1x, drift above 1.2x, a
-//! jump above the source's largest at the input's rate, joint speed outside 0.9-1.1x at either
+//! jump above the source's largest at the input's rate (with and without the step out of a
+//! leading T-pose frame: the table's jump columns are without), joint speed outside 0.9-1.1x at either
 //! rate; a content summary's speed miss says whether any summary that keeps every distinctive
 //! window whole could play at the source's speed ([`summary_bound`]). Clips above 40 fps are
 //! measured at their own rate too (`mosum eval --own-rate`: the last three columns), and the
@@ -92,8 +93,28 @@ fn misses(physical: &serde_json::Value, own: &serde_json::Value) -> Vec<String> 
     check("sliding", number(physical, "foot_sliding"), &|v| v <= 1.1);
     check("drift", number(physical, "drift"), &|v| v <= 1.2);
     check("jump", number(own, "largest_jump"), &|v| v <= 1.0 + 1e-3);
-    check("speed", number(physical, "joint_speed"), &|v| (0.9..=1.1).contains(&v));
-    check("speed at own fps", number(own, "joint_speed"), &|v| (0.9..=1.1).contains(&v));
+    check("jump after pose", number(own, "motion_jump"), &|v| v <= 1.0 + 1e-3);
+    let speed = |v: f64| (0.9..=1.1).contains(&v);
+    check("speed", number(physical, "joint_speed"), &speed);
+    check("speed at own fps", number(own, "joint_speed"), &speed);
+    // On a clip that starts with a T-pose and its settle, the same without their steps: a
+    // result that leaves them out measures slower than it plays.
+    let lead_in = |m: &serde_json::Value| {
+        number(m, "motion_speed").filter(|v| Some(*v) != number(m, "joint_speed"))
+    };
+    if missed.iter().any(|m| m.starts_with("speed")) {
+        let (at_30, at_own) = (lead_in(physical), lead_in(own));
+        if at_30.is_some() || at_own.is_some() {
+            let said = |v: Option<f64>| v.map_or_else(|| "-".into(), |v| format!("{v:.2}"));
+            let ok = at_30.is_none_or(speed) && at_own.is_none_or(speed);
+            let verdict = if ok { "within" } else { "still off" };
+            missed.push(format!(
+                "(after the T-pose lead-in: {verdict}, {} and {} at own fps)",
+                said(at_30),
+                said(at_own)
+            ));
+        }
+    }
     missed
 }
 
@@ -268,13 +289,13 @@ fn row(
         cell(report["coverage"].as_f64()),
         cell(number(physical, "foot_sliding")),
         cell(number(physical, "jerk")),
-        cell(number(physical, "largest_jump")),
+        cell(number(physical, "motion_jump")),
         cell(number(physical, "joint_speed")),
         cell(number(physical, "matched_speed")),
         cell(number(physical, "drift")),
         // At the input's own rate (the comparison runs at 30 fps above 40 fps).
         cell(number(own, "joint_speed")),
-        cell(number(own, "largest_jump")),
+        cell(number(own, "motion_jump")),
         cell(own_report["distinctive"]["intact"].as_f64()),
         cell(own_report["distinctive"]["mean_appearances"].as_f64()),
         cell(own_report["coverage"].as_f64()),
@@ -410,7 +431,12 @@ fn main() {
             }
         }
     }
-    println!("\nissue 3 bounds missed by {} of {results} results:", missed.len());
+    let lead_in_only = missed.iter().filter(|m| m.contains("lead-in: within")).count();
+    println!(
+        "\nissue 3 bounds missed by {} of {results} results ({lead_in_only} of them within once \
+         the steps of a leading T-pose and its settle are left out of the speed):",
+        missed.len()
+    );
     for line in &missed {
         println!("- {line}");
     }

@@ -10,14 +10,17 @@ use mosum_features::{BodyFrame, ContactConfig, Contacts, FootJoints};
 use mosum_motion::Motion;
 use mosum_synth::cleanup::JointPositions;
 use mosum_synth::cleanup::measure::{
-    foot_sliding, largest_jump, max_distance, mean_joint_speed, mean_point, root_path,
+    foot_sliding, largest_jump, largest_jump_from, max_distance, mean_joint_speed,
+    mean_joint_speed_from, mean_point, root_path,
 };
+use mosum_synth::reference::lead_in;
 use serde::{Deserialize, Serialize};
 
 use crate::error::MetricsError;
 
-/// One measure on the source and on the result, and result over source.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// One measure on the source and on the result, and result over source (all `None` by
+/// default, as for a measure a report written before it was added lacks).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Comparison {
     /// The source's value (`None` when it is undefined, e.g. no foot contact at all).
@@ -61,8 +64,21 @@ pub struct PhysicalMeasures {
     pub jerk: Comparison,
     /// Largest displacement of any joint between two consecutive frames, body heights.
     pub largest_jump: Comparison,
+    /// [`PhysicalMeasures::largest_jump`] without the steps out of a leading reference pose
+    /// (a T-pose frame before the motion and the settle after it, `mosum_synth::reference`), on
+    /// each motion that starts with one: those steps are the source's largest jumps on such a
+    /// clip (6 to 19 times any later one at 120 fps) and hide seams. The same as the largest
+    /// jump on other clips.
+    #[serde(default)]
+    pub motion_jump: Comparison,
     /// Mean speed of all joints, body heights per second.
     pub joint_speed: Comparison,
+    /// [`PhysicalMeasures::joint_speed`] without the steps out of a leading reference pose
+    /// and its settle, as [`PhysicalMeasures::motion_jump`]: on cmu_martial_04's first 5 s they
+    /// are 17% of the clip's mean joint speed, so a result without them measures slower than
+    /// it plays.
+    #[serde(default)]
+    pub motion_speed: Comparison,
     /// Mean joint speed of the result against that of the source frames it shows (the
     /// time-warping path of [`crate::warp`]), body heights per second: separates playing faster
     /// or slower from keeping the livelier or calmer parts of the source.
@@ -85,8 +101,14 @@ pub struct OwnRate {
     pub fps: f64,
     /// Largest displacement of any joint between two consecutive frames, body heights.
     pub largest_jump: Comparison,
+    /// [`PhysicalMeasures::motion_jump`] at this rate.
+    #[serde(default)]
+    pub motion_jump: Comparison,
     /// Mean speed of all joints, body heights per second.
     pub joint_speed: Comparison,
+    /// [`PhysicalMeasures::motion_speed`] at this rate.
+    #[serde(default)]
+    pub motion_speed: Comparison,
 }
 
 impl OwnRate {
@@ -99,9 +121,17 @@ impl OwnRate {
         OwnRate {
             fps: source.fps(),
             largest_jump: Comparison::new(jump(&a), jump(&b)),
+            motion_jump: Comparison::new(
+                motion_jump(source, &a, body),
+                motion_jump(result, &b, body),
+            ),
             joint_speed: Comparison::new(
                 mean_joint_speed(&a, body, frame_time),
                 mean_joint_speed(&b, body, frame_time),
+            ),
+            motion_speed: Comparison::new(
+                motion_speed(source, &a, body),
+                motion_speed(result, &b, body),
             ),
         }
     }
@@ -135,7 +165,9 @@ impl PhysicalMeasures {
             largest_jump: both(&|m| {
                 (m.positions.num_frames() > 1).then(|| largest_jump(m.positions, body))
             }),
+            motion_jump: both(&|m| motion_jump(m.motion, m.positions, body)),
             joint_speed: both(&|m| mean_joint_speed(m.positions, body, frame_time)),
+            motion_speed: both(&|m| motion_speed(m.motion, m.positions, body)),
             matched_speed: Comparison::new(
                 matched_speed(source.positions, matched, body, frame_time),
                 matched_speed(result.positions, &every_frame, body, frame_time),
@@ -144,6 +176,20 @@ impl PhysicalMeasures {
             own_rate: None,
         })
     }
+}
+
+/// The largest jump of `motion` (world positions `positions`) after the steps out of a leading
+/// reference pose and its settle ([`lead_in`]), body heights; `None` when no step is left.
+pub fn motion_jump(motion: &Motion, positions: &JointPositions, body: &BodyFrame) -> Option<f64> {
+    let first = lead_in(motion);
+    (positions.num_frames() > first + 1).then(|| largest_jump_from(positions, body, first))
+}
+
+/// The mean joint speed of `motion` (world positions `positions`) after the steps out of a
+/// leading reference pose and its settle ([`lead_in`]), body heights per second; `None` when no
+/// step is left.
+pub fn motion_speed(motion: &Motion, positions: &JointPositions, body: &BodyFrame) -> Option<f64> {
+    mean_joint_speed_from(positions, body, motion.frame_time_secs(), lead_in(motion))
 }
 
 /// Mean jerk: the mean over joints and frames of `|p(t+3) - 3 p(t+2) + 3 p(t+1) - p(t)|`

@@ -287,10 +287,22 @@ impl Evaluation {
                 "largest joint move between two frames (pops)".into(),
             ],
             [
+                "largest jump after pose".into(),
+                compare(&p.motion_jump, 4),
+                "bh".into(),
+                "the same without the steps out of a leading T-pose and its settle".into(),
+            ],
+            [
                 "joint speed".into(),
                 compare(&p.joint_speed, 3),
                 "bh/s".into(),
                 "mean joint speed; ratio 1 = not sped up or slowed".into(),
+            ],
+            [
+                "joint speed after pose".into(),
+                compare(&p.motion_speed, 3),
+                "bh/s".into(),
+                "the same without the steps out of a leading T-pose and its settle".into(),
             ],
             [
                 "speed vs matched".into(),
@@ -320,8 +332,20 @@ impl Evaluation {
                 "the same at the input's own frame rate".into(),
             ]);
             rows.push([
+                format!("largest jump after pose, {at}"),
+                compare(&own.motion_jump, 4),
+                "bh".into(),
+                "the same at the input's own frame rate".into(),
+            ]);
+            rows.push([
                 format!("joint speed, {at}"),
                 compare(&own.joint_speed, 3),
+                "bh/s".into(),
+                "the same at the input's own frame rate".into(),
+            ]);
+            rows.push([
+                format!("joint speed after pose, {at}"),
+                compare(&own.motion_speed, 3),
                 "bh/s".into(),
                 "the same at the input's own frame rate".into(),
             ]);

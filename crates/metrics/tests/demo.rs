@@ -232,3 +232,34 @@ fn a_fast_input_is_also_measured_at_its_own_rate() {
     assert!((ratio(same.largest_jump.ratio) - 1.0).abs() < 1e-9);
     assert!(e.table().contains("at 120 fps"));
 }
+
+/// The demo with a rest pose (every joint unrotated) as its first frame, as CMU conversions
+/// start: the step out of it is the source's largest jump by far, so the largest jump after it
+/// is what shows a pop the result adds, and the joint speed after it the result's own speed.
+#[test]
+fn the_steps_out_of_a_leading_rest_pose_are_measured_apart() {
+    let plain = source();
+    let mut rest = plain.clone();
+    for joint in 0..plain.num_joints() {
+        rest.set_rotation(0, joint, mosum_motion::DQuat::IDENTITY);
+    }
+    let same = eval(&rest, &rest).physical;
+    let (jump, after) = (same.largest_jump.source.unwrap(), same.motion_jump.source.unwrap());
+    assert!(after < 0.5 * jump, "the rest pose's step: {jump} against {after} after it");
+    assert!((ratio(same.motion_jump.ratio) - 1.0).abs() < 1e-9);
+    let speed = same.joint_speed.source.unwrap();
+    assert!(same.motion_speed.source.unwrap() < speed);
+    // The clip without the rest frame, against the clip with it: by the plain jump it adds no
+    // pop and plays slower; after the rest pose, it is the same motion.
+    let without: Vec<usize> = (1..plain.num_frames()).collect();
+    let e = eval(&rest, &plain.select_frames(&without)).physical;
+    assert!(ratio(e.largest_jump.ratio) < 0.5);
+    assert!(ratio(e.joint_speed.ratio) < 1.0);
+    assert!((ratio(e.motion_jump.ratio) - 1.0).abs() < 1e-9);
+    assert!((ratio(e.motion_speed.ratio) - 1.0).abs() < 1e-9);
+    // A pop in the middle shows in both.
+    let mut popped = rest.clone();
+    popped.set_rotation(600, 1, mosum_motion::DQuat::from_rotation_x(1.0) * rest.rotation(600, 1));
+    let e = eval(&rest, &popped).physical;
+    assert!(ratio(e.motion_jump.ratio) > 1.5, "{:?}", e.motion_jump);
+}

@@ -200,11 +200,14 @@ pub struct Retimed {
 }
 
 /// A leading reference pose ([`reference`]): the method worked on the clip with that frame
-/// replaced by the next one, and the result got it back as its first frame when it starts with
-/// the clip's start (the file then starts as the input does), else left it out.
+/// and the settle after it ([`reference::lead_in`]) replaced by the frame after them, and the
+/// result got them back as its first frames when it starts with the clip's start (the file then
+/// starts as the input does), else left them out.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub struct ReferencePose {
-    /// Whether the result's first frame is the input's reference pose.
+    /// How many of the input's first frames are the pose and its settle.
+    pub frames: usize,
+    /// Whether the result's first frames are the input's.
     pub kept: bool,
 }
 
@@ -235,7 +238,7 @@ pub fn retime(
 ) -> Result<Retimed, RetimeError> {
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
     let (input, working) = (motion, reference::without_reference_pose(motion));
-    let motion = working.as_ref().unwrap_or(input);
+    let motion = working.as_ref().map_or(input, |(working, _)| working);
     let retimed = match &config.method {
         Method::Resample => {
             let mut watch = Stopwatch::new();
@@ -255,50 +258,57 @@ pub fn retime(
             synthesize(motion, target, config, codebook, progress, None)
         }
     }?;
-    Ok(with_reference_pose(retimed, input, working.is_some()))
+    Ok(with_reference_pose(retimed, input, working.as_ref()))
 }
 
 /// Largest joint rotation difference, radians, at which an output frame counts as a copy of the
 /// input's frame for putting a reference pose back.
 const COPY_ANGLE: f64 = 1e-6;
 
-/// A result of `motion` retimed without its leading reference pose (`replaced`): the pose goes
-/// back as the result's first frame when that frame plays the clip's start, placed as the
-/// method placed the frame after it; no output frame counts as a copy of the input's first.
-fn with_reference_pose(mut retimed: Retimed, motion: &Motion, replaced: bool) -> Retimed {
-    if !replaced || motion.num_frames() < 2 {
-        return retimed;
-    }
-    for copy in retimed.copies.iter_mut().filter(|c| **c == Some(0)) {
+/// A result of `motion` retimed as `working` (the clip with its first `lead_in` frames held,
+/// [`reference::without_reference_pose`]; `None` when it has no reference pose): those frames
+/// go back as the result's first frames when the result plays the clip's start, placed as the
+/// method placed the frame after them; no output frame counts as a copy of one of them.
+fn with_reference_pose(
+    mut retimed: Retimed,
+    motion: &Motion,
+    working: Option<&(Motion, usize)>,
+) -> Retimed {
+    let Some((working, lead_in)) = working else { return retimed };
+    let lead_in = *lead_in;
+    for copy in retimed.copies.iter_mut().filter(|c| c.is_some_and(|f| f < lead_in)) {
         *copy = None;
     }
-    // The pose goes back only before a copy of the input's frames after it, so that the step
-    // from it to the result's next frames is the input's own (put back before any start, a
-    // patch expansion's first step grew to 1.2-1.6 times the input's largest).
-    let frames = (motion.fps() / SYNTHESIS_FPS).ceil().max(1.0) as usize + 1;
+    // The frames go back only where the result holds the working clip's first frames and
+    // copies the input's after them, so that the steps from them to the result's next frames
+    // are the input's own (put back before any start, a patch expansion's first step grew to
+    // 1.2-1.6 times the input's largest).
+    let frames = lead_in + (motion.fps() / SYNTHESIS_FPS).ceil().max(1.0) as usize + 1;
     let out = &retimed.motion;
     let copied = |k: usize| {
         k < out.num_frames()
-            && k < motion.num_frames()
+            && k < working.num_frames()
             && (1..motion.num_joints())
-                .all(|j| out.rotation(k, j).angle_between(motion.rotation(k, j)) < COPY_ANGLE)
+                .all(|j| out.rotation(k, j).angle_between(working.rotation(k, j)) < COPY_ANGLE)
     };
     let starts =
-        retimed.time_map.times().first().is_some_and(|&t| t < 0.5) && (1..=frames).all(copied);
+        retimed.time_map.times().first().is_some_and(|&t| t < 0.5) && (0..frames).all(copied);
     if starts {
         let out = &mut retimed.motion;
-        let turn = out.rotation(0, 0) * motion.rotation(1, 0).inverse();
-        out.set_rotation(0, 0, turn * motion.rotation(0, 0));
-        for joint in 1..motion.num_joints() {
-            out.set_rotation(0, joint, motion.rotation(0, joint));
-        }
-        let offset = motion.translation(0, 0) - motion.translation(1, 0);
-        out.set_translation(0, 0, out.translation(0, 0) + turn * offset);
-        for &joint in motion.translated_joints().iter().skip(1) {
-            out.set_translation(0, joint, motion.translation(0, joint));
+        for frame in 0..lead_in {
+            let turn = out.rotation(frame, 0) * working.rotation(frame, 0).inverse();
+            out.set_rotation(frame, 0, turn * motion.rotation(frame, 0));
+            for joint in 1..motion.num_joints() {
+                out.set_rotation(frame, joint, motion.rotation(frame, joint));
+            }
+            let offset = motion.translation(frame, 0) - working.translation(frame, 0);
+            out.set_translation(frame, 0, out.translation(frame, 0) + turn * offset);
+            for &joint in motion.translated_joints().iter().skip(1) {
+                out.set_translation(frame, joint, motion.translation(frame, joint));
+            }
         }
     }
-    retimed.reference_pose = Some(ReferencePose { kept: starts });
+    retimed.reference_pose = Some(ReferencePose { frames: lead_in, kept: starts });
     retimed
 }
 
@@ -678,14 +688,14 @@ pub fn retime_external(
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
     let (input, working) = (motion, reference::without_reference_pose(motion));
     let retimed = synthesize(
-        working.as_ref().unwrap_or(input),
+        working.as_ref().map_or(input, |(working, _)| working),
         target,
         config,
         None,
         &mut |_| {},
         Some((method, run)),
     )?;
-    Ok(with_reference_pose(retimed, input, working.is_some()))
+    Ok(with_reference_pose(retimed, input, working.as_ref()))
 }
 
 fn synthesize_external(

@@ -26,7 +26,7 @@ fn fit(motion: &Motion, scale: f64, method: Method) -> mosum_synth::Retimed {
 fn a_result_that_starts_with_the_clips_start_starts_with_its_reference_pose() {
     let motion = demo_with_rest_frame();
     let result = fit(&motion, 2.0, Method::default());
-    assert_eq!(result.reference_pose, Some(ReferencePose { kept: true }));
+    assert_eq!(result.reference_pose, Some(ReferencePose { frames: 1, kept: true }));
     let out = &result.motion;
     for joint in 1..motion.num_joints() {
         assert!(out.rotation(0, joint).angle_between(DQuat::IDENTITY) < 1e-9, "joint {joint}");
@@ -42,13 +42,17 @@ fn a_result_that_starts_with_the_clips_start_starts_with_its_reference_pose() {
 #[test]
 fn a_result_that_does_not_start_with_a_copy_leaves_the_reference_pose_out() {
     // Frame removal to half the length shows input frames 0, 2, 4...: its first step is no
-    // copy of the input's, so the rest pose stays out and frame 0 holds the pose of frame 1.
+    // copy of the input's, so the rest pose stays out and frame 0 is the working clip's (the
+    // motion from frame 1 on, played back one frame).
     let motion = demo_with_rest_frame();
     let result = fit(&motion, 0.5, Method::Resample);
-    assert_eq!(result.reference_pose, Some(ReferencePose { kept: false }));
+    assert_eq!(result.reference_pose, Some(ReferencePose { frames: 1, kept: false }));
+    let (working, _) = mosum_synth::reference::without_reference_pose(&motion).unwrap();
     for joint in 0..motion.num_joints() {
-        assert_eq!(result.motion.rotation(0, joint), motion.rotation(1, joint));
+        let off = result.motion.rotation(0, joint).angle_between(working.rotation(0, joint));
+        assert!(off < 1e-9, "joint {joint}: {off}");
     }
+    assert!(turn(&result.motion, 0) < 0.5 * turn(&motion, 0), "no rest pose at frame 0");
     assert_eq!(result.copies[0], None, "frame 0 is no copy of the input's frame 0");
     // A clip without one reports none.
     let plain = demo(&DemoConfig::default()).motion;

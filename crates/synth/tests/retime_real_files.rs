@@ -87,10 +87,15 @@ fn assert_every_window_whole(motion: &Motion, content: &mosum_synth::content::Co
     assert_eq!(whole_windows(content.plan.time_map().times(), &windows), windows.len());
 }
 
+/// cmu/01_03.bvh (120 fps) at 2x: with every unique segment protected, only calm common
+/// material is left to loop, and the plan plays slowly; giving up the protection outside the
+/// distinctive windows brings it nearer the source's speed, every window still whole. (It was
+/// cmu_martial_04 until its T-pose settle was set aside, `mosum_synth::reference`: its plans
+/// changed, and it no longer needs this.)
 #[test]
 fn an_expansion_gives_up_protection_outside_the_distinctive_windows_for_speed() {
     let test = "an_expansion_gives_up_protection_outside_the_distinctive_windows_for_speed";
-    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/01_03.bvh") else { return };
     let motion = load(&path);
     assert!(motion.fps() > MAX_NATIVE_FPS, "the clip is resampled for synthesis");
     let windows = windows_at_synthesis_rate(&motion);
@@ -105,8 +110,6 @@ fn an_expansion_gives_up_protection_outside_the_distinctive_windows_for_speed() 
         result.content.expect("a content-aware plan")
     };
     let (strict, relaxed) = (run(0.0), run(ContentConfig::default().speed_goal));
-    // Its unique segments cover most of its lively half: protected whole, only calm material
-    // is left to repeat (played speed 0.60 of the source's when measured).
     let (before, after) = (strict.plan.played_speed, relaxed.plan.played_speed);
     eprintln!("played speed {before:.3} -> {after:.3}; relaxed: {:?}", relaxed.relaxed);
     assert!((after - 1.0).abs() + 0.05 < (before - 1.0).abs(), "{before} -> {after}");
@@ -128,15 +131,26 @@ fn speed_at_synthesis_rate(motion: &Motion) -> f64 {
     mean_joint_speed(&positions, &body, resampled.frame_time_secs()).unwrap()
 }
 
+/// Mean joint speed of `motion` at its own rate, in body heights per second.
+fn speed_at_own_rate(motion: &Motion) -> f64 {
+    let body = mosum_features::BodyFrame::detect(motion, &Default::default()).unwrap();
+    let positions = JointPositions::compute(motion);
+    mean_joint_speed(&positions, &body, motion.frame_time_secs()).unwrap()
+}
+
+/// formats/A_test.bvh (40 fps, synthesized at its own rate, a T-pose first frame) at 0.5x:
+/// measured here, the patch method's first candidate plays at 1.15 of the source's speed, and
+/// the check replaces it with one at 1.00 (two excerpts of the source).
 #[test]
 fn a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed() {
     let test = "a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed";
-    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
     let motion = load(&path);
-    // The clip starts with a T-pose frame: the methods, and their speed check, work without it
-    // (mosum_synth::reference), so the figures are measured against the clip without it too.
-    let working = mosum_synth::reference::without_reference_pose(&motion);
-    let source = speed_at_synthesis_rate(&working.expect("a reference pose"));
+    assert!(motion.fps() <= MAX_NATIVE_FPS, "synthesized at its own rate");
+    // The methods, and their speed check, work without the T-pose (mosum_synth::reference),
+    // so the figures are measured against the clip without it too.
+    let (working, _) = mosum_synth::reference::without_reference_pose(&motion).expect("a T-pose");
+    let source = speed_at_own_rate(&working);
     let run = |speed_check: f64| {
         let patch = PatchConfig { speed_check, ..PatchConfig::default() };
         let config = RetimeConfig::new(TargetLength::Scale(0.5), Method::Patch(patch));
@@ -149,22 +163,18 @@ fn a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed() 
     assert!(off.speed_check.is_none());
     let check = on.speed_check.as_ref().expect("the check ran");
     eprintln!("{}", serde_json::to_string(check).unwrap());
-    // Measured here: the first candidate plays at 1.11 of the source's speed, alpha 1 at 0.99.
     let first = &check.candidates[0];
     assert!((first.speed_ratio - 1.0).abs() > PatchConfig::default().speed_check);
     assert!(check.candidates.len() >= 2 && check.chosen > 0, "{check:?}");
     let chosen = &check.candidates[check.chosen];
-    assert!((chosen.speed_ratio - 1.0).abs() < (first.speed_ratio - 1.0).abs());
+    assert!((chosen.speed_ratio - 1.0).abs() <= PatchConfig::default().speed_check, "{chosen:?}");
     // The unchecked run is the first candidate, and the figures are the output's own.
-    for result in [&off, &on] {
-        assert_eq!(result.reference_pose.map(|r| r.kept), Some(false), "not a copy of the start");
-    }
-    let ratio = |m: &Motion| speed_at_synthesis_rate(m) / source;
+    let ratio = |m: &Motion| speed_at_own_rate(m) / source;
     let (was, now) = (ratio(&off.motion), ratio(&on.motion));
-    eprintln!("speed at the synthesis rate: {was:.3} -> {now:.3}");
+    eprintln!("speed: {was:.3} -> {now:.3}");
     assert!((now - 1.0).abs() < (was - 1.0).abs(), "{was} -> {now}");
-    assert!((now - chosen.speed_ratio_resampled.unwrap()).abs() < 1e-9);
-    assert!((was - first.speed_ratio_resampled.unwrap()).abs() < 1e-9);
+    assert!((now - chosen.speed_ratio).abs() < 1e-9, "{now} against {}", chosen.speed_ratio);
+    assert!((was - first.speed_ratio).abs() < 1e-9, "{was} against {}", first.speed_ratio);
 }
 
 /// Frames `frames` of the file at `path` (those it has).
@@ -367,21 +377,34 @@ fn assert_windows_whole(motion: &Motion, content: &mosum_synth::content::Content
     assert!(whole as f64 >= 0.95 * windows.len() as f64, "{whole} of {}", windows.len());
 }
 
-/// The first 5 s of the martial arts clip: its unique segments and distinctive windows leave
-/// only calm loops, and the 2x expansion played at 0.59 of its speed (measured here); with its
-/// common phrases replayed in a row it plays at the source's speed, every distinctive window
-/// still whole.
+/// The first 5 s of the martial arts clip at 2x: its unique segments (the lively second half)
+/// and distinctive windows leave only calm loops. The expansion plays its unique half once
+/// however slow that leaves it (deliverable 3: never repeat a unique segment), every
+/// distinctive window whole. Before the clip's T-pose settle was set aside
+/// (`mosum_synth::reference`), no plan there protected the unique half, and the common
+/// phrases, replayed in a row for speed, replayed it.
 #[test]
-fn a_content_expansion_whose_loops_are_calm_replays_its_common_phrases() {
-    let test = "a_content_expansion_whose_loops_are_calm_replays_its_common_phrases";
+fn a_content_expansion_whose_loops_are_calm_still_plays_its_unique_half_once() {
+    let test = "a_content_expansion_whose_loops_are_calm_still_plays_its_unique_half_once";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
     let motion = sub_clip(&path, 0..600);
     let result = content_at_2x(&motion);
     let content = result.content.expect("a content-aware plan");
     eprintln!("relaxed: {:?}", content.relaxed);
-    assert!(content.relaxed.iter().any(|r| r.contains("phrases replayed")), "{content:?}");
-    let speed = speed_at_synthesis_rate(&result.motion) / speed_at_synthesis_rate(&motion);
-    assert!((speed - 1.0).abs() < 0.1, "speed {speed}");
+    assert!(content.unique_segments.iter().all(|s| s.kept), "{:?}", content.unique_segments);
+    let pieces = &content.plan.pieces;
+    assert!(pieces.iter().any(|p| p.protected), "the unique half is protected");
+    for (i, a) in pieces.iter().enumerate().filter(|(_, p)| p.protected) {
+        for b in pieces.iter().skip(i + 1).filter(|p| p.protected) {
+            let overlap = a.source.start.max(b.source.start) < a.source.end.min(b.source.end);
+            assert!(!overlap, "protected frames replayed: {a:?} and {b:?}");
+        }
+    }
+    // Measured against the clip without its lead-in (what the methods work on): 0.80.
+    let (working, _) = mosum_synth::reference::without_reference_pose(&motion).expect("a T-pose");
+    let speed = speed_at_synthesis_rate(&result.motion) / speed_at_synthesis_rate(&working);
+    eprintln!("speed {speed:.3}");
+    assert!(speed > 0.7, "speed {speed}");
     assert_windows_whole(&motion, &content);
 }
 

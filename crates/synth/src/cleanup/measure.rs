@@ -123,8 +123,14 @@ pub fn foot_sliding(
 /// The largest world displacement of any joint between two consecutive frames, in body heights;
 /// 0 for fewer than 2 frames.
 pub fn largest_jump(positions: &JointPositions, body: &BodyFrame) -> f64 {
+    largest_jump_from(positions, body, 0)
+}
+
+/// [`largest_jump`] over the steps from frame `first` on (the steps `first -> first + 1`, ...);
+/// 0 where there are none.
+pub fn largest_jump_from(positions: &JointPositions, body: &BodyFrame, first: usize) -> f64 {
     let mut largest = 0.0f64;
-    for frame in 1..positions.num_frames() {
+    for frame in first + 1..positions.num_frames() {
         for (a, b) in positions.frame(frame - 1).iter().zip(positions.frame(frame)) {
             largest = largest.max((*b - *a).length());
         }
@@ -139,12 +145,22 @@ pub fn mean_joint_speed(
     body: &BodyFrame,
     frame_time_secs: f64,
 ) -> Option<f64> {
-    let steps = positions.num_frames().saturating_sub(1) * positions.num_joints();
+    mean_joint_speed_from(positions, body, frame_time_secs, 0)
+}
+
+/// [`mean_joint_speed`] over the steps from frame `first` on; `None` where there are none.
+pub fn mean_joint_speed_from(
+    positions: &JointPositions,
+    body: &BodyFrame,
+    frame_time_secs: f64,
+    first: usize,
+) -> Option<f64> {
+    let steps = positions.num_frames().saturating_sub(first + 1) * positions.num_joints();
     if steps == 0 {
         return None;
     }
     let mut sum = 0.0;
-    for frame in 1..positions.num_frames() {
+    for frame in first + 1..positions.num_frames() {
         for (a, b) in positions.frame(frame - 1).iter().zip(positions.frame(frame)) {
             sum += (*b - *a).length();
         }
