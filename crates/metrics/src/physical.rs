@@ -67,7 +67,7 @@ pub struct PhysicalMeasures {
     /// [`PhysicalMeasures::largest_jump`] without the steps out of a leading reference pose
     /// (a T-pose frame before the motion and the settle after it, `mosum_synth::reference`), on
     /// each motion that starts with one: those steps are the source's largest jumps on such a
-    /// clip (6 to 19 times any later one at 120 fps) and hide seams. The same as the largest
+    /// clip (2 to 19 times any later one at 120 fps) and hide seams. The same as the largest
     /// jump on other clips.
     #[serde(default)]
     pub motion_jump: Comparison,
