@@ -262,8 +262,10 @@ pub fn retime(
 }
 
 /// Largest joint rotation difference, radians, at which an output frame counts as a copy of the
-/// input's frame for putting a reference pose back.
-const COPY_ANGLE: f64 = 1e-6;
+/// input's frame for putting a reference pose back: small beside the lead-in's own steps (0.4
+/// to 2.8 rad out of the pose), large enough for the clean-up's slowing of a kept foot that
+/// slides (*measured here*: cmu_martial_04 at 2x, 6e-3 rad on a foot over its first frames).
+const COPY_ANGLE: f64 = 0.01;
 
 /// A result of `motion` retimed as `working` (the clip with its first `lead_in` frames held,
 /// [`reference::without_reference_pose`]; `None` when it has no reference pose): those frames

@@ -84,3 +84,25 @@ fn a_loop_back_to_the_start_does_not_bring_in_the_reference_pose() {
         worst.0
     );
 }
+
+/// cmu/cmu_martial_04.bvh (120 fps) starts with a T-pose frame and four frames that settle
+/// after it: all five are the lead-in, and its 2x expansion, which starts with a copy of the
+/// clip's start (its left foot slowed by the clean-up by up to 6e-3 rad, measured here), starts
+/// with them again.
+#[test]
+fn a_settling_lead_in_comes_back_whole_before_a_copy_of_the_start() {
+    let test = "a_settling_lead_in_comes_back_whole_before_a_copy_of_the_start";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
+    let bytes = std::fs::read(&path).unwrap();
+    let motion = parse(&bytes, &ReadOptions::default()).unwrap().file.to_motion().unwrap();
+    assert_eq!(mosum_synth::reference::lead_in(&motion), 5);
+    let result = fit(&motion, 2.0, Method::default());
+    assert_eq!(result.reference_pose, Some(ReferencePose { frames: 5, kept: true }));
+    let out = &result.motion;
+    for frame in 0..5 {
+        for joint in 1..motion.num_joints() {
+            let off = out.rotation(frame, joint).angle_between(motion.rotation(frame, joint));
+            assert!(off < 1e-9, "frame {frame} joint {joint}: {off}");
+        }
+    }
+}
