@@ -630,3 +630,29 @@ fn an_expansion_replays_once_more_for_the_replays_to_take_the_slack() {
     let windows = windows_at_synthesis_rate(&motion);
     assert_eq!(whole_windows(content.plan.time_map().times(), &windows), windows.len());
 }
+
+/// cmu/cmu_12_01_walk.bvh (120 fps) at 2x, content: the feet are pinned on every step.
+/// *Measured here* before: a thigh and a foot turned by 1.85 rad in one frame (28 times their
+/// largest turn in the input) where the pins' IK twisted a nearly straight leg about itself,
+/// and with that fixed a foot still turned 3.2 times its largest. Now no joint but the root
+/// (which the clean-up turns on purpose) turns in one frame more than the evening of pops
+/// allows (`EVEN_TURN_MARGIN` times its largest in the input; 2.7 times at most here).
+#[test]
+fn a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows() {
+    use mosum_synth::cleanup::measure::{EVEN_TURN_MARGIN, largest_turns, turn};
+    let test = "a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_12_01_walk.bvh") else { return };
+    let motion = load(&path);
+    let (working, _) = mosum_synth::reference::without_reference_pose(&motion).expect("a T-pose");
+    let largest = largest_turns(&working);
+    let result = content_at_2x(&motion).motion;
+    let floor = motion.frame_time_secs();
+    // After the lead-in (the T-pose frame) the result keeps or leaves out.
+    for (joint, &largest) in largest.iter().enumerate().skip(1) {
+        let allowed = (EVEN_TURN_MARGIN * largest).max(floor) * (1.0 + 1e-6);
+        for frame in 2..result.num_frames() {
+            let turned = turn(&result, frame, joint);
+            assert!(turned <= allowed, "frame {frame} joint {joint}: {turned} against {allowed}");
+        }
+    }
+}

@@ -8,12 +8,22 @@
 //! that turns at once moves the hand's tip most (*measured here*: sub-clips of Boxing_Toes and
 //! A_test expanded 2x stepped a hand's End Site 1.03-1.09 times the source's largest step of
 //! any point, their joints below it).
+//!
+//! After the pins, turns count too ([`crate::cleanup::measure::turn_allowance`]): a joint the
+//! pins turn in one frame by more than [`crate::cleanup::measure::EVEN_TURN_MARGIN`] times its
+//! largest turn in the source (and than before the pins) is spread the same way, where that
+//! brings it under the allowance; else the guard fades the pin there. *Measured here* with the
+//! pins unwatched for turns, content results of the shared clips turned a leg or foot up to 5.5
+//! times its source's largest turn (cmu_salsa_10 2x; formats/A_test 0-11 s patch 2x a knee
+//! 10.8 times); now at most 2.7 times, with the same foot-sliding misses in the quality bench.
 
 use mosum_features::BodyFrame;
 use mosum_motion::Motion;
 use mosum_motion::resample::sample;
 
-use crate::cleanup::measure::{JointPositions, end_site_joints};
+use crate::cleanup::measure::{
+    EVEN_TURN_MARGIN, JointPositions, end_site_joints, turn, turn_allowance,
+};
 
 /// Largest half-width of an evened region, seconds.
 pub(super) const MAX_RADIUS_SECS: f64 = 0.4;
@@ -89,33 +99,52 @@ fn retime_region(motion: &mut Motion, snapshot: &Motion, steps: &[f64], start: u
     }
 }
 
-/// Steps into each frame as shares of their limits: the larger of the joints' largest move over
-/// `joint_limit` and the End Sites' largest move over `site_limit` (file units); shape
-/// (num_frames,), 0 for frame 0.
-fn relative_steps(motion: &Motion, sites: &[usize], joint_limit: f64, site_limit: f64) -> Vec<f64> {
+/// Steps into each frame as shares of their limits: the largest of the joints' largest move
+/// over `joint_limit`, the End Sites' largest move over `site_limit` (file units) and, with
+/// `turns` (per joint allowances, radians, and the motion before the edits being evened), each
+/// joint's turn over its allowance raised to its turn before the edits; shape (num_frames,), 0
+/// for frame 0.
+fn relative_steps(
+    motion: &Motion,
+    sites: &[usize],
+    joint_limit: f64,
+    site_limit: f64,
+    turns: Option<(&[f64], &Motion)>,
+) -> Vec<f64> {
     let joints = motion.num_joints();
     let points = JointPositions::compute_with_end_sites(motion, sites);
     let mut out = vec![0.0; points.num_frames()];
     for (frame, step) in out.iter_mut().enumerate().skip(1) {
         let moves = points.frame(frame - 1).iter().zip(points.frame(frame));
-        *step = moves
+        let moved = moves
             .enumerate()
             .map(|(point, (a, b))| {
                 (*b - *a).length() / if point < joints { joint_limit } else { site_limit }
             })
             .fold(0.0, f64::max);
+        let turned = turns.map_or(0.0, |(allowance, before)| {
+            let share = |(joint, &allowed): (usize, &f64)| {
+                turn(motion, frame, joint) / allowed.max(turn(before, frame, joint))
+            };
+            allowance.iter().enumerate().map(share).fold(0.0, f64::max)
+        });
+        *step = moved.max(turned);
     }
     out
 }
 
 /// Evens out every frame step of `motion` where a joint moves further than `joint_limit` or an
-/// End Site further than `site_limit` (body heights; see the module docs), leaving frames marked
-/// in `keep` (one per frame, or empty) alone. Returns the number of frames re-timed.
+/// End Site further than `site_limit` (body heights; see the module docs), or, with `turns`
+/// (the source's largest turns, one per joint, and the motion before the edits being evened),
+/// where a joint turns further than both its [`turn_allowance`] and before the edits, leaving
+/// frames marked in `keep` (one per frame, or empty) alone. Returns the number of frames
+/// re-timed.
 pub(crate) fn even_out_jumps(
     motion: &mut Motion,
     body: &BodyFrame,
     joint_limit: f64,
     site_limit: f64,
+    turns: Option<(&[f64], &Motion)>,
     keep: &[bool],
 ) -> usize {
     let n = motion.num_frames();
@@ -129,8 +158,19 @@ pub(crate) fn even_out_jumps(
     let max_radius = ((MAX_RADIUS_SECS / motion.frame_time_secs()).round() as usize).max(2);
     let mut changed = vec![false; n];
     let sites = end_site_joints(motion);
+    let allowance =
+        turns.map(|(largest, before)| (turn_allowance(motion, largest, EVEN_TURN_MARGIN), before));
+    let turns = allowance
+        .as_ref()
+        .filter(|(allowed, before)| !allowed.is_empty() && before.num_frames() == n)
+        .map(|(allowed, before)| (allowed.as_slice(), *before));
     for _ in 0..PASSES {
-        let steps = relative_steps(motion, &sites, joint_limit, site_limit);
+        let steps = relative_steps(motion, &sites, joint_limit, site_limit, turns);
+        // The points' steps alone, where turns are watched too: a region evened for a turn that
+        // stays too fast would only spread that turn onto the points' steps (*measured here*:
+        // a demo expansion turned round in place then had 172 frames faded back by the guard,
+        // sliding 1.08x its source instead of 0.18x).
+        let moves = turns.map(|_| relative_steps(motion, &sites, joint_limit, site_limit, None));
         let snapshot = motion.clone();
         let mut any = false;
         let mut next_free = 1;
@@ -144,6 +184,11 @@ pub(crate) fn even_out_jumps(
             }
             let (start, end) = region(&steps, frame, PACE_SHARE * limit, max_radius, keep);
             if end <= start + 1 {
+                continue;
+            }
+            let turn_only = moves.as_ref().is_some_and(|moves| moves[frame] <= limit);
+            let mean = steps[start + 1..=end].iter().sum::<f64>() / (end - start) as f64;
+            if turn_only && mean > PACE_SHARE * limit {
                 continue;
             }
             retime_region(motion, &snapshot, &steps, start, end);
@@ -164,7 +209,7 @@ mod tests {
     use mosum_motion::demo::{DemoConfig, demo};
 
     use super::*;
-    use crate::cleanup::measure::largest_jump;
+    use crate::cleanup::measure::{largest_jump, largest_turns};
 
     #[test]
     fn a_pop_is_spread_over_its_neighbours_without_new_poses() {
@@ -177,7 +222,7 @@ mod tests {
         let before = largest_jump(&JointPositions::compute(&popped), &body);
         assert!(before > 1.5 * limit, "the splice should pop: {before} vs {limit}");
         let untouched = popped.clone();
-        let changed = even_out_jumps(&mut popped, &body, limit, limit, &[]);
+        let changed = even_out_jumps(&mut popped, &body, limit, limit, None, &[]);
         let after = largest_jump(&JointPositions::compute(&popped), &body);
         assert!(changed > 0);
         assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
@@ -185,6 +230,39 @@ mod tests {
         for frame in (0..60).chain(140..200) {
             assert_eq!(popped.frame_rotations(frame), untouched.frame_rotations(frame));
         }
+    }
+
+    #[test]
+    fn a_turn_the_edits_made_too_fast_is_spread_and_one_the_source_had_is_not() {
+        let source = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&source, &BodyConfig::default()).unwrap();
+        let (limit, largest) = (1e6, largest_turns(&source));
+        let thigh = source.skeleton().find("LeftUpLeg").unwrap();
+        let bone = source.skeleton().joint(source.skeleton().find("LeftLeg").unwrap()).offset;
+        // The thigh twisted about its bone, at once, by four times what the evening allows it
+        // from frame 100 on, as a flipped pin did: no joint moves (the limit on the points is
+        // off), only the turn shows.
+        let before = source.select_frames(&(0..200).collect::<Vec<_>>());
+        let allowed = turn_allowance(&before, &largest, EVEN_TURN_MARGIN)[thigh];
+        let mut edited = before.clone();
+        let twist = mosum_motion::DQuat::from_axis_angle(bone.normalize(), 4.0 * allowed);
+        for frame in 100..200 {
+            edited.set_rotation(frame, thigh, edited.rotation(frame, thigh) * twist);
+        }
+        assert!(turn(&edited, 100, thigh) > 2.0 * allowed);
+        let worst = |m: &Motion| (1..m.num_frames()).map(|f| turn(m, f, thigh)).fold(0.0, f64::max);
+        let mut evened = edited.clone();
+        let changed =
+            even_out_jumps(&mut evened, &body, limit, limit, Some((&largest, &before)), &[]);
+        assert!(changed > 0);
+        assert!(worst(&evened) <= allowed * 1.05, "{} against {allowed}", worst(&evened));
+        // Where the motion before the edits turned as far, nothing is evened.
+        let mut same = edited.clone();
+        assert_eq!(
+            even_out_jumps(&mut same, &body, limit, limit, Some((&largest, &edited)), &[]),
+            0
+        );
+        assert_eq!(same, edited);
     }
 
     #[test]
@@ -197,7 +275,7 @@ mod tests {
         let untouched = popped.clone();
         let mut keep = vec![false; 200];
         keep[100..].fill(true);
-        even_out_jumps(&mut popped, &body, limit, limit, &keep);
+        even_out_jumps(&mut popped, &body, limit, limit, None, &keep);
         for frame in 100..200 {
             assert_eq!(popped.frame_rotations(frame), untouched.frame_rotations(frame));
         }
@@ -224,7 +302,7 @@ mod tests {
         let joints = largest_jump(&JointPositions::compute(&popped), &body);
         let before = largest_jump(&points(&popped), &body);
         assert!(joints <= joint_limit && before > 1.5 * limit, "{joints} {before} {limit}");
-        assert!(even_out_jumps(&mut popped, &body, joint_limit, limit, &[]) > 0);
+        assert!(even_out_jumps(&mut popped, &body, joint_limit, limit, None, &[]) > 0);
         let after = largest_jump(&points(&popped), &body);
         assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
     }

@@ -5,11 +5,15 @@
 //! that only turns moves its toe tip most (*measured here*: formats/Boxing_Toes at 0.5x, an
 //! ankle turned by 20 degrees in one frame moved the toe's End Site 1.23 times the source's
 //! largest step, its joints less than the source's).
+//!
+//! So do turns: a joint whose local rotation changes between two frames by more than its
+//! allowance ([`measure::turn_allowance`]) and than before the clean-up pops too, however
+//! little that moves the points (a thigh that twists about itself moves no joint).
 
 use mosum_features::BodyFrame;
 use mosum_motion::Motion;
 
-use crate::cleanup::measure::JointPositions;
+use crate::cleanup::measure::{self, JointPositions};
 
 /// Largest joint move (file units) into each frame; shape (num_frames,), 0 for frame 0.
 pub(super) fn steps(positions: &JointPositions) -> Vec<f64> {
@@ -25,10 +29,27 @@ pub(super) fn steps(positions: &JointPositions) -> Vec<f64> {
     out
 }
 
+/// Per frame (num_frames,), whether some joint's local rotation changes into it by more than
+/// its allowance (from `largest`, the source's largest turns) and than in `original` there;
+/// all false with no `largest`.
+fn turn_pops(result: &Motion, original: &Motion, largest: &[f64]) -> Vec<bool> {
+    let allowance = measure::turn_allowance(result, largest, measure::GUARD_TURN_MARGIN);
+    (0..result.num_frames())
+        .map(|frame| {
+            frame > 0
+                && allowance.iter().enumerate().any(|(joint, &allowed)| {
+                    let allowed = allowed.max(measure::turn(original, frame, joint));
+                    measure::turn(result, frame, joint) > allowed * (1.0 + 1e-6) + 1e-12
+                })
+        })
+        .collect()
+}
+
 /// Fades `result` back towards `original` (the motion before the edits being guarded; same
 /// skeleton and length) around every frame whose largest joint step exceeds
 /// `max(limit_body_heights * body height, the original's step there)` (steps of the joints and
-/// of the End Sites of `tips`), over `radius` frames on
+/// of the End Sites of `tips`), or where a joint turns further than `turns` allow (the
+/// source's largest turns, one per joint, or empty; see [`turn_pops`]), over `radius` frames on
 /// each side with a smooth weight; repeats up to five times, doubling the radius each time (a
 /// large edit faded over a few frames can still step too far). Returns the number of frames
 /// changed.
@@ -39,6 +60,7 @@ pub(crate) fn guard_pops(
     limit_body_heights: f64,
     radius: usize,
     tips: &[usize],
+    turns: &[f64],
 ) -> usize {
     if result.num_frames() != original.num_frames() || result.num_frames() < 2 {
         return 0;
@@ -53,11 +75,12 @@ pub(crate) fn guard_pops(
             radius = (radius * 2).min(n);
         }
         let result_steps = steps(&JointPositions::compute_with_end_sites(result, tips));
+        let turned = turn_pops(result, original, turns);
         let mut weights = vec![0.0f64; n];
         let mut any = false;
         for frame in 1..n {
             let allowed = limit.max(original_steps[frame]) * (1.0 + 1e-6);
-            if result_steps[frame] <= allowed {
+            if result_steps[frame] <= allowed && !turned[frame] {
                 continue;
             }
             any = true;
@@ -116,7 +139,7 @@ mod tests {
             result.set_rotation(frame, knee, bent);
         }
         assert!(largest_step(&result) > 2.0 * limit * body.body_height);
-        let changed = guard_pops(&mut result, &original, &body, limit, 5, &[]);
+        let changed = guard_pops(&mut result, &original, &body, limit, 5, &[], &[]);
         assert!(changed > 0 && changed < 40, "{changed} frames changed");
         assert!(largest_step(&result) <= limit * body.body_height * (1.0 + 1e-3) + 1e-9);
         // Far from the pops the motion is untouched.
@@ -157,10 +180,36 @@ mod tests {
         assert_eq!(joints_only(&result), joints_only(&original), "no joint moved");
         assert!(largest_near(&result) > 1.5 * limit, "the tip pops");
         let bh = body.body_height;
-        assert_eq!(guard_pops(&mut result.clone(), &original, &body, limit / bh, 5, &[]), 0);
-        let changed = guard_pops(&mut result, &original, &body, limit / bh, 5, &[leaf]);
+        assert_eq!(guard_pops(&mut result.clone(), &original, &body, limit / bh, 5, &[], &[]), 0);
+        let changed = guard_pops(&mut result, &original, &body, limit / bh, 5, &[leaf], &[]);
         assert!(changed > 0, "the guard sees the tip");
         assert!(largest_near(&result) <= limit * (1.0 + 1e-3) + 1e-9);
+    }
+
+    #[test]
+    fn a_joint_that_snaps_round_is_faded_out_however_still_its_points() {
+        let original = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&original, &BodyConfig::default()).unwrap();
+        let skeleton = original.skeleton();
+        let thigh = skeleton.find("LeftUpLeg").unwrap();
+        let bone = skeleton.joint(skeleton.find("LeftLeg").unwrap()).offset.normalize();
+        let largest = measure::largest_turns(&original);
+        // The thigh twisted about its bone by 1.5 rad over frames 400..410 (a flipped pin):
+        // no joint moves, so only the turn shows (the points' limit is huge).
+        let mut result = original.clone();
+        for frame in 400..410 {
+            let twist = DQuat::from_axis_angle(bone, 1.5);
+            result.set_rotation(frame, thigh, result.rotation(frame, thigh) * twist);
+        }
+        let allowed = measure::turn_allowance(&result, &largest, measure::GUARD_TURN_MARGIN)[thigh];
+        assert!(measure::turn(&result, 400, thigh) > allowed);
+        assert_eq!(guard_pops(&mut result.clone(), &original, &body, 10.0, 5, &[], &[]), 0);
+        let changed = guard_pops(&mut result, &original, &body, 10.0, 5, &[], &largest);
+        assert!(changed > 0);
+        let worst = (1..result.num_frames()).map(|f| measure::turn(&result, f, thigh));
+        let worst = worst.fold(0.0, f64::max);
+        assert!(worst <= allowed * (1.0 + 1e-3), "{worst} against {allowed}");
+        assert_eq!(result.frame_rotations(100), original.frame_rotations(100));
     }
 
     #[test]
@@ -168,7 +217,7 @@ mod tests {
         let original = demo(&DemoConfig::default()).motion;
         let body = BodyFrame::detect(&original, &BodyConfig::default()).unwrap();
         let mut result = original.clone();
-        assert_eq!(guard_pops(&mut result, &original, &body, 1.0, 5, &[]), 0);
+        assert_eq!(guard_pops(&mut result, &original, &body, 1.0, 5, &[], &[]), 0);
         assert_eq!(result, original);
     }
 }

@@ -138,6 +138,44 @@ pub fn largest_jump_from(positions: &JointPositions, body: &BodyFrame, first: us
     largest / body.body_height
 }
 
+/// Per joint, the largest change of its local rotation from one frame to the next, radians
+/// (0 for fewer than 2 frames).
+pub fn largest_turns(motion: &Motion) -> Vec<f64> {
+    (0..motion.num_joints())
+        .map(|joint| (1..motion.num_frames()).map(|f| turn(motion, f, joint)).fold(0.0, f64::max))
+        .collect()
+}
+
+/// The change of joint `joint`'s local rotation from frame `frame - 1` to `frame`, radians.
+pub fn turn(motion: &Motion, frame: usize, joint: usize) -> f64 {
+    motion.rotation(frame - 1, joint).angle_between(motion.rotation(frame, joint))
+}
+
+/// Smallest turn allowance of a joint, radians per second: a joint the source hardly turns may
+/// still be turned this fast by the clean-up.
+const MIN_TURN_SPEED: f64 = 1.0;
+/// How many times its source's largest turn the evening of pops lets a joint turn in one frame
+/// (`even`): a pin needs its leg to turn somewhat faster than the source did to reach it.
+pub const EVEN_TURN_MARGIN: f64 = 3.0;
+/// The same for the pop guard, which trades foot sliding for it (`guard`): only a snap or a flip
+/// (cmu_12_01_walk at 2x had turned a thigh by 1.85 rad, 28 times its largest).
+pub const GUARD_TURN_MARGIN: f64 = 6.0;
+
+/// Per joint, how far (radians) its local rotation may change in one frame of `motion` after
+/// the clean-up: `max(margin * largest[joint], MIN_TURN_SPEED * frame time)`, unbounded for the
+/// root (the clean-up turns it on purpose: headings, turns round); empty when `largest` (the
+/// source's [`largest_turns`]) does not match the skeleton.
+pub fn turn_allowance(motion: &Motion, largest: &[f64], margin: f64) -> Vec<f64> {
+    if largest.len() != motion.num_joints() {
+        return Vec::new();
+    }
+    let floor = MIN_TURN_SPEED * motion.frame_time_secs();
+    let allowed = |(joint, &limit): (usize, &f64)| {
+        if joint == 0 { f64::INFINITY } else { (margin * limit).max(floor) }
+    };
+    largest.iter().enumerate().map(allowed).collect()
+}
+
 /// The mean speed of all joints over all frame steps, in body heights per second; `None` for
 /// fewer than 2 frames or no joints.
 pub fn mean_joint_speed(

@@ -15,7 +15,8 @@
 //!    the sliding that step 1 introduced;
 //! 3. **floor**: no foot joint ends below its lowest height in the source (the ankle is raised
 //!    by IK, else the root by the smallest smooth lift);
-//! 4. **guard** (`guard`): a pop that the pinning made is faded back out.
+//! 4. **guard** (`guard`): a pop that the pinning made is faded back out (after the pins'
+//!    steps and turns were evened, `even`, where that was enough).
 //!
 //! Frames marked as kept ([`clean_up_keeping`]: exact copies of the source that a content plan
 //! chose) are left alone by every step, but for a rigid move of the root.
@@ -212,7 +213,7 @@ pub fn clean_up_keeping(
     let before = measures(result, contacts, body, feet, source);
     let site_limit = source.largest_point_jump.max(source.largest_jump);
     let frames_evened = if config.even_pops {
-        even::even_out_jumps(result, body, source.largest_jump, site_limit, keep)
+        even::even_out_jumps(result, body, source.largest_jump, site_limit, None, keep)
     } else {
         0
     };
@@ -270,11 +271,19 @@ pub fn clean_up_keeping(
     } else {
         0
     };
-    // A pin can leave a step larger than the source's (a knee reaching for a far pin): spread
-    // it along the pinned poses first, and fade the pins back only where that is not enough.
+    // A pin can leave a step larger than the source's (a knee reaching for a far pin), or a
+    // joint turning much faster than in the source: spread it along the pinned poses first,
+    // and fade the pins back only where that is not enough.
     let frames_evened = frames_evened
         + if config.even_pops && config.pin_feet {
-            even::even_out_jumps(result, body, source.largest_jump, site_limit, &kept)
+            even::even_out_jumps(
+                result,
+                body,
+                source.largest_jump,
+                site_limit,
+                Some((source.largest_turns.as_slice(), &translated)),
+                &kept,
+            )
         } else {
             0
         };
@@ -288,6 +297,7 @@ pub fn clean_up_keeping(
             source.largest_tip_jump.max(source.largest_jump),
             radius,
             &tips,
+            &source.largest_turns,
         )
     } else {
         0

@@ -91,6 +91,11 @@ pub struct SourceStats {
     pub largest_point_jump: f64,
     /// [`measure::mean_joint_speed`] of the source, body heights per second.
     pub mean_joint_speed: Option<f64>,
+    /// Per joint, the largest change of its local rotation between two consecutive frames,
+    /// radians: what the pop guard and the evening allow a turn (empty when read from a
+    /// report written before it existed: no turn is watched).
+    #[serde(default)]
+    pub largest_turns: Vec<f64>,
 }
 
 impl SourceStats {
@@ -138,6 +143,7 @@ impl SourceStats {
                 body,
             ),
             mean_joint_speed: measure::mean_joint_speed(&positions, body, frame_time_secs),
+            largest_turns: measure::largest_turns(source),
         }
     }
 }
