@@ -248,6 +248,23 @@ impl Motion {
         self.translations[frame * self.translated.len()] = position;
     }
 
+    /// Overwrites this motion's frames from `start` on with `other`'s frames exactly as stored
+    /// (no renormalization: they are a motion's, so normalized already), as many as both have;
+    /// nothing when the skeletons' joint or translated-joint counts differ. Returns how many
+    /// frames were written.
+    pub fn overwrite_frames(&mut self, start: usize, other: &Motion) -> usize {
+        let (n, t) = (self.num_joints(), self.translated.len());
+        if other.num_joints() != n || other.translated.len() != t || start >= self.num_frames {
+            return 0;
+        }
+        let frames = other.num_frames.min(self.num_frames - start);
+        self.rotations[start * n..(start + frames) * n]
+            .copy_from_slice(&other.rotations[..frames * n]);
+        self.translations[start * t..(start + frames) * t]
+            .copy_from_slice(&other.translations[..frames * t]);
+        frames
+    }
+
     /// A new motion made of the given source frames, in the given order (repeats allowed).
     /// Panics if an index is out of range.
     pub fn select_frames(&self, frames: &[usize]) -> Motion {
@@ -340,6 +357,19 @@ mod tests {
             ])
             .unwrap(),
         )
+    }
+
+    #[test]
+    fn overwriting_frames_copies_them_exactly_and_only_where_both_have_them() {
+        let demo = crate::demo::demo(&crate::demo::DemoConfig::default()).motion;
+        let mut target = demo.select_frames(&(0..10).collect::<Vec<_>>());
+        let head = demo.select_frames(&(100..104).collect::<Vec<_>>());
+        assert_eq!(target.overwrite_frames(8, &head), 2, "two frames left from 8");
+        assert_eq!(target.frame_rotations(8), head.frame_rotations(0));
+        assert_eq!(target.frame_rotations(9), head.frame_rotations(1));
+        assert_eq!(target.root_position(9), head.root_position(1));
+        assert_eq!(target.frame_rotations(7), demo.frame_rotations(7));
+        assert_eq!(target.overwrite_frames(10, &head), 0);
     }
 
     #[test]

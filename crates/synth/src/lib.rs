@@ -30,6 +30,8 @@ pub mod target;
 pub mod timemap;
 
 pub use matrix::MatrixRef;
-pub use pipeline::{Method, RetimeConfig, RetimeError, Retimed, retime, retime_external};
+pub use pipeline::{
+    Method, RetimeConfig, RetimeError, Retimed, retime, retime_external, retime_in_place,
+};
 pub use target::{TargetError, TargetLength};
 pub use timemap::TimeMap;

@@ -229,7 +229,8 @@ impl Stopwatch {
 }
 
 /// Retimes `motion` as `config` says, reporting progress through `progress`. `codebook`, when
-/// given, weights the content analysis by tf-idf against a corpus.
+/// given, weights the content analysis by tf-idf against a corpus. A leading reference pose is
+/// set aside on a copy of the clip ([`retime_in_place`] does without the copy).
 pub fn retime(
     motion: &Motion,
     config: &RetimeConfig,
@@ -237,9 +238,46 @@ pub fn retime(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Retimed, RetimeError> {
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
-    let (input, working) = (motion, reference::without_reference_pose(motion));
-    let motion = working.as_ref().map_or(input, |(working, _)| working);
-    let retimed = match &config.method {
+    let lead = reference::LeadIn::of(motion);
+    let Some(lead) = lead else {
+        return retime_working(motion, target, config, codebook, progress);
+    };
+    let mut working = motion.clone();
+    lead.set_aside(&mut working);
+    let retimed = retime_working(&working, target, config, codebook, progress)?;
+    Ok(with_reference_pose(retimed, motion, &lead))
+}
+
+/// [`retime`] with the clip borrowed mutably: a leading reference pose is set aside in
+/// `motion` itself and put back before this returns, instead of on a copy of the whole clip
+/// (*measured here*: the copy raised the peak memory of a 100,000-frame summary at 30 fps from
+/// 740 to 874 MiB). `motion` is as it was afterwards, whatever the result.
+pub fn retime_in_place(
+    motion: &mut Motion,
+    config: &RetimeConfig,
+    codebook: Option<&Codebook>,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Retimed, RetimeError> {
+    let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
+    let Some(lead) = reference::LeadIn::of(motion) else {
+        return retime_working(motion, target, config, codebook, progress);
+    };
+    lead.set_aside(motion);
+    let retimed = retime_working(motion, target, config, codebook, progress);
+    lead.put_back(motion);
+    Ok(with_reference_pose(retimed?, motion, &lead))
+}
+
+/// The method of `config` on `motion` (a clip with its lead-in set aside, or none) to `target`
+/// frames.
+fn retime_working(
+    motion: &Motion,
+    target: usize,
+    config: &RetimeConfig,
+    codebook: Option<&Codebook>,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Retimed, RetimeError> {
+    match &config.method {
         Method::Resample => {
             let mut watch = Stopwatch::new();
             let map = resample::frame_map(motion.num_frames(), target);
@@ -257,8 +295,7 @@ pub fn retime(
         Method::Patch(_) | Method::Content(_) => {
             synthesize(motion, target, config, codebook, progress, None)
         }
-    }?;
-    Ok(with_reference_pose(retimed, input, working.as_ref()))
+    }
 }
 
 /// Largest joint rotation difference, radians, at which an output frame counts as a copy of the
@@ -267,17 +304,11 @@ pub fn retime(
 /// slides (*measured here*: cmu_martial_04 at 2x, 6e-3 rad on a foot over its first frames).
 const COPY_ANGLE: f64 = 0.01;
 
-/// A result of `motion` retimed as `working` (the clip with its first `lead_in` frames held,
-/// [`reference::without_reference_pose`]; `None` when it has no reference pose): those frames
-/// go back as the result's first frames when the result plays the clip's start, placed as the
-/// method placed the frame after them; no output frame counts as a copy of one of them.
-fn with_reference_pose(
-    mut retimed: Retimed,
-    motion: &Motion,
-    working: Option<&(Motion, usize)>,
-) -> Retimed {
-    let Some((working, lead_in)) = working else { return retimed };
-    let lead_in = *lead_in;
+/// A result of `motion` retimed with its lead-in `lead` set aside: those frames go back as the
+/// result's first frames when the result plays the clip's start, placed as the method placed
+/// the frame after them; no output frame counts as a copy of one of them.
+fn with_reference_pose(mut retimed: Retimed, motion: &Motion, lead: &reference::LeadIn) -> Retimed {
+    let lead_in = lead.frames;
     for copy in retimed.copies.iter_mut().filter(|c| c.is_some_and(|f| f < lead_in)) {
         *copy = None;
     }
@@ -289,21 +320,23 @@ fn with_reference_pose(
     let out = &retimed.motion;
     let copied = |k: usize| {
         k < out.num_frames()
-            && k < working.num_frames()
-            && (1..motion.num_joints())
-                .all(|j| out.rotation(k, j).angle_between(working.rotation(k, j)) < COPY_ANGLE)
+            && k < motion.num_frames()
+            && (1..motion.num_joints()).all(|j| {
+                out.rotation(k, j).angle_between(lead.working_rotation(motion, k, j)) < COPY_ANGLE
+            })
     };
     let starts =
         retimed.time_map.times().first().is_some_and(|&t| t < 0.5) && (0..frames).all(copied);
     if starts {
         let out = &mut retimed.motion;
         for frame in 0..lead_in {
-            let turn = out.rotation(frame, 0) * working.rotation(frame, 0).inverse();
+            let turn = out.rotation(frame, 0) * lead.working_rotation(motion, frame, 0).inverse();
             out.set_rotation(frame, 0, turn * motion.rotation(frame, 0));
             for joint in 1..motion.num_joints() {
                 out.set_rotation(frame, joint, motion.rotation(frame, joint));
             }
-            let offset = motion.translation(frame, 0) - working.translation(frame, 0);
+            let working = lead.working_translation(motion, frame, 0);
+            let offset = motion.translation(frame, 0) - working;
             out.set_translation(frame, 0, out.translation(frame, 0) + turn * offset);
             for &joint in motion.translated_joints().iter().skip(1) {
                 out.set_translation(frame, joint, motion.translation(frame, joint));
@@ -688,16 +721,14 @@ pub fn retime_external(
     run: &mut ExternalSynthesis<'_>,
 ) -> Result<Retimed, RetimeError> {
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
-    let (input, working) = (motion, reference::without_reference_pose(motion));
-    let retimed = synthesize(
-        working.as_ref().map_or(input, |(working, _)| working),
-        target,
-        config,
-        None,
-        &mut |_| {},
-        Some((method, run)),
-    )?;
-    Ok(with_reference_pose(retimed, input, working.as_ref()))
+    let external = Some((method, run));
+    let Some(lead) = reference::LeadIn::of(motion) else {
+        return synthesize(motion, target, config, None, &mut |_| {}, external);
+    };
+    let mut working = motion.clone();
+    lead.set_aside(&mut working);
+    let retimed = synthesize(&working, target, config, None, &mut |_| {}, external)?;
+    Ok(with_reference_pose(retimed, motion, &lead))
 }
 
 fn synthesize_external(

@@ -25,7 +25,7 @@
 //! ([`lead_in`]: 5 frames on martial and salsa, 4 on daz and pirouette, 1 on the other six).
 //! Left in the clip, they set the largest step that the methods' jump guards allow.
 
-use mosum_motion::{DQuat, Motion};
+use mosum_motion::{DQuat, DVec3, Motion};
 
 /// How many times the median step of the following second the first step must be.
 pub const STEP_RATIO: f64 = 8.0;
@@ -72,37 +72,90 @@ pub fn starts_with_reference_pose(motion: &Motion) -> bool {
     lead_in(motion) > 0
 }
 
-/// `motion` with its [`lead_in`] frames replaced by the motion after them played backwards at
-/// its first step's velocity (each joint's rotation and translation from the first frame after
-/// the lead-in to the next, extrapolated), and how many they were; `None` when it has none.
-/// Not a hold: a still start would be a cut point no loop lands on well (pirouette at 2x no
-/// longer looped back to its start, where it plays at its speed).
+/// A clip's [`lead_in`] frames as the input has them and as the methods get them: the motion
+/// after them played backwards at its first step's velocity (each joint's rotation and
+/// translation from the first frame after the lead-in to the next, extrapolated). Not a hold:
+/// a still start would be a cut point no loop lands on well (pirouette at 2x no longer looped
+/// back to its start, where it plays at its speed).
+#[derive(Clone, Debug)]
+pub struct LeadIn {
+    /// How many frames.
+    pub frames: usize,
+    /// The input's first `frames` frames.
+    original: Motion,
+    /// What the methods get in their place.
+    replaced: Motion,
+}
+
+impl LeadIn {
+    /// The lead-in of `motion`; `None` when it has none.
+    pub fn of(motion: &Motion) -> Option<LeadIn> {
+        let frames = lead_in(motion);
+        if frames == 0 {
+            return None;
+        }
+        // `lead_in` leaves at least three frames after the lead-in.
+        let (first, next) = (frames, frames + 1);
+        let original = motion.select_frames(&(0..frames).collect::<Vec<_>>());
+        let mut replaced = original.clone();
+        for frame in 0..frames {
+            let back = (first - frame) as f64;
+            for joint in 0..motion.num_joints() {
+                let from = motion.rotation(first, joint);
+                let step = from.inverse() * motion.rotation(next, joint);
+                let step = if step.w < 0.0 { -step } else { step };
+                let (axis, angle) = step.to_axis_angle();
+                let rotation = if angle > 0.0 {
+                    from * DQuat::from_axis_angle(axis, -back * angle)
+                } else {
+                    from
+                };
+                replaced.set_rotation(frame, joint, rotation.normalize());
+            }
+            for &joint in motion.translated_joints() {
+                let from = motion.translation(first, joint);
+                let step = motion.translation(next, joint) - from;
+                replaced.set_translation(frame, joint, from - back * step);
+            }
+        }
+        Some(LeadIn { frames, original, replaced })
+    }
+
+    /// Writes the replaced frames into `motion` (the clip this was found on).
+    pub fn set_aside(&self, motion: &mut Motion) {
+        copy_frames(&self.replaced, motion);
+    }
+
+    /// Writes the input's frames back into `motion`.
+    pub fn put_back(&self, motion: &mut Motion) {
+        copy_frames(&self.original, motion);
+    }
+
+    /// The working clip's rotation of `joint` at `frame`, given the input `motion`.
+    pub fn working_rotation(&self, motion: &Motion, frame: usize, joint: usize) -> DQuat {
+        let source = if frame < self.frames { &self.replaced } else { motion };
+        source.rotation(frame, joint)
+    }
+
+    /// The working clip's translation of `joint` at `frame`, given the input `motion`.
+    pub fn working_translation(&self, motion: &Motion, frame: usize, joint: usize) -> DVec3 {
+        let source = if frame < self.frames { &self.replaced } else { motion };
+        source.translation(frame, joint)
+    }
+}
+
+/// Copies every frame of `head` over the first frames of `motion` (same skeleton), exactly.
+fn copy_frames(head: &Motion, motion: &mut Motion) {
+    motion.overwrite_frames(0, head);
+}
+
+/// `motion` with its lead-in set aside ([`LeadIn`]), and how many frames it was; `None` when it
+/// has none.
 pub fn without_reference_pose(motion: &Motion) -> Option<(Motion, usize)> {
-    let frames = lead_in(motion);
-    if frames == 0 {
-        return None;
-    }
-    // `lead_in` leaves at least three frames after the lead-in.
-    let (first, next) = (frames, frames + 1);
+    let lead = LeadIn::of(motion)?;
     let mut working = motion.clone();
-    for frame in 0..frames {
-        let back = (first - frame) as f64;
-        for joint in 0..motion.num_joints() {
-            let from = motion.rotation(first, joint);
-            let step = from.inverse() * motion.rotation(next, joint);
-            let step = if step.w < 0.0 { -step } else { step };
-            let (axis, angle) = step.to_axis_angle();
-            let rotation =
-                if angle > 0.0 { from * DQuat::from_axis_angle(axis, -back * angle) } else { from };
-            working.set_rotation(frame, joint, rotation.normalize());
-        }
-        for &joint in motion.translated_joints() {
-            let from = motion.translation(first, joint);
-            let step = motion.translation(next, joint) - from;
-            working.set_translation(frame, joint, from - back * step);
-        }
-    }
-    Some((working, frames))
+    lead.set_aside(&mut working);
+    Some((working, lead.frames))
 }
 
 #[cfg(test)]

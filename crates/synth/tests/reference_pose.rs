@@ -106,3 +106,26 @@ fn a_settling_lead_in_comes_back_whole_before_a_copy_of_the_start() {
         }
     }
 }
+
+/// `retime_in_place` sets the lead-in aside in the clip itself (no copy of it) and puts it back
+/// exactly: the same result as `retime`, and the clip as it was, bit for bit.
+#[test]
+fn retiming_in_place_gives_the_same_result_and_leaves_the_clip_as_it_was() {
+    let motion = demo_with_rest_frame();
+    for (scale, method) in [(2.0, Method::default()), (0.5, Method::Resample)] {
+        let config = RetimeConfig::new(TargetLength::Scale(scale), method);
+        let copied = retime(&motion, &config, None, &mut |_| {}).unwrap();
+        let mut lent = motion.clone();
+        let in_place = mosum_synth::retime_in_place(&mut lent, &config, None, &mut |_| {});
+        let in_place = in_place.unwrap();
+        assert_eq!(lent, motion, "the clip is as it was");
+        assert_eq!(in_place.motion, copied.motion);
+        assert_eq!(in_place.reference_pose, copied.reference_pose);
+        assert_eq!(in_place.copies, copied.copies);
+    }
+    // A length it cannot reach is an error, and the clip is as it was then too.
+    let config = RetimeConfig::new(TargetLength::Frames(0), Method::default());
+    let mut lent = motion.clone();
+    assert!(mosum_synth::retime_in_place(&mut lent, &config, None, &mut |_| {}).is_err());
+    assert_eq!(lent, motion);
+}

@@ -75,7 +75,7 @@ fn process(
             std::fs::create_dir_all(parent)?;
         }
         let plan = OutputPlan::check(output, &[input], args.output.force)?;
-        let loaded = load_path(input, &args.read, ui)?;
+        let mut loaded = load_path(input, &args.read, ui)?;
         let config = RetimeConfig {
             target: target(&args.length),
             method: method(args)?,
@@ -85,7 +85,7 @@ fn process(
             external_polish: Default::default(),
         };
         let (_, frames) =
-            fit_one(&loaded, &config, codebook, &plan, &ProgressBar::hidden(), false)?;
+            fit_one(&mut loaded, &config, codebook, &plan, &ProgressBar::hidden(), false)?;
         Ok((loaded.motion.num_frames(), frames))
     };
     // A bug must not stop the other files: a panic is reported as this file's failure.

@@ -13,9 +13,12 @@ use mosum_motion::Motion;
 use mosum_synth::cleanup::CleanupConfig;
 use mosum_synth::content::ContentConfig;
 use mosum_synth::patch::{PatchConfig, PatchInit, SearchMode};
+use mosum_synth::pipeline::Progress;
 use mosum_synth::plan::UserRange;
 use mosum_synth::seam::SeamConfig;
-use mosum_synth::{Method, RetimeConfig, Retimed, TargetLength, retime};
+use mosum_synth::{
+    Method, RetimeConfig, RetimeError, Retimed, TargetLength, retime, retime_in_place,
+};
 use serde_json::json;
 
 use crate::args::{ContentArgs, FitArgs, LengthArgs, MethodArg, PatchArgs, SearchArg};
@@ -33,7 +36,7 @@ const REPORT_EVAL_MAX_CELLS: f64 = 16e6;
 /// the number of frames written. With `measure`, the record's `eval` holds the written file
 /// measured against the input as `mosum eval --json` measures it.
 pub(crate) fn fit_one(
-    loaded: &Loaded,
+    loaded: &mut Loaded,
     config: &RetimeConfig,
     codebook: Option<&Codebook>,
     plan: &OutputPlan,
@@ -41,7 +44,7 @@ pub(crate) fn fit_one(
     measure: bool,
 ) -> Result<(serde_json::Value, usize)> {
     let run_started = Instant::now();
-    let retimed = retime_with_bar(loaded, config, codebook, bar)?;
+    let retimed = retime_in_place_with_bar(loaded, config, codebook, bar)?;
     let layout_started = Instant::now();
     let bytes = to_input_layout(loaded, &retimed.motion, &retimed.copies)?;
     let layout_secs = layout_started.elapsed().as_secs_f64();
@@ -113,13 +116,38 @@ pub(crate) fn retime_with_bar(
     codebook: Option<&Codebook>,
     bar: &ProgressBar,
 ) -> Result<Retimed> {
-    let retimed = retime(&loaded.motion, config, codebook, &mut |p| {
+    let run =
+        |progress: &mut dyn FnMut(Progress)| retime(&loaded.motion, config, codebook, progress);
+    with_bar(&loaded.name, bar, run)
+}
+
+/// [`retime_with_bar`] with the motion lent mutably ([`retime_in_place`]: no copy of the clip
+/// to set a leading reference pose aside); `loaded` is as it was afterwards.
+fn retime_in_place_with_bar(
+    loaded: &mut Loaded,
+    config: &RetimeConfig,
+    codebook: Option<&Codebook>,
+    bar: &ProgressBar,
+) -> Result<Retimed> {
+    let motion = &mut loaded.motion;
+    let run =
+        |progress: &mut dyn FnMut(Progress)| retime_in_place(motion, config, codebook, progress);
+    with_bar(&loaded.name, bar, run)
+}
+
+/// Runs `run` with progress on `bar`, naming `name` in its error and in a fallback's warning.
+fn with_bar(
+    name: &str,
+    bar: &ProgressBar,
+    run: impl FnOnce(&mut dyn FnMut(Progress)) -> Result<Retimed, RetimeError>,
+) -> Result<Retimed> {
+    let retimed = run(&mut |p| {
         bar.set_message(p.stage);
         bar.set_position((p.fraction * 1000.0) as u64);
     })
-    .with_context(|| format!("{}: cannot retime", loaded.name))?;
+    .with_context(|| format!("{name}: cannot retime"))?;
     if let Some(reason) = &retimed.fallback {
-        bar.suspend(|| eprintln!("warning: {}: used {reason}", loaded.name));
+        bar.suspend(|| eprintln!("warning: {name}: used {reason}"));
     }
     Ok(retimed)
 }
@@ -313,7 +341,7 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
         None => None,
     };
     let codebook = args.content.codebook.as_deref().map(read_codebook).transpose()?;
-    let loaded = load(&args.input, &args.read, ui)?;
+    let mut loaded = load(&args.input, &args.read, ui)?;
     let read_secs = started.elapsed().as_secs_f64();
     let mut runs = Vec::with_capacity(plans.len());
     for (plan, seed) in &plans {
@@ -321,7 +349,8 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
         config.cleanup = cleanup_config(args);
         let bar = progress_bar(ui, method.name());
         let measure = report_out.is_some();
-        let (record, frames) = fit_one(&loaded, &config, codebook.as_ref(), plan, &bar, measure)?;
+        let (record, frames) =
+            fit_one(&mut loaded, &config, codebook.as_ref(), plan, &bar, measure)?;
         bar.finish_and_clear();
         ui.note(&format!(
             "wrote {} ({} -> {} frames, {:.2} s -> {:.2} s, method {}, seed {})",
