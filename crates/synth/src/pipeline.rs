@@ -238,13 +238,21 @@ pub fn retime(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Retimed, RetimeError> {
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
-    let lead = reference::LeadIn::of(motion);
-    let Some(lead) = lead else {
-        return retime_working(motion, target, config, codebook, progress);
+    around_lead_in(motion, |working| retime_working(working, target, config, codebook, progress))
+}
+
+/// Runs `run` on `motion`, or on a copy of it with its lead-in set aside ([`reference::LeadIn`])
+/// when it has one, and puts the lead-in back into the result ([`with_reference_pose`]).
+fn around_lead_in(
+    motion: &Motion,
+    run: impl FnOnce(&Motion) -> Result<Retimed, RetimeError>,
+) -> Result<Retimed, RetimeError> {
+    let Some(lead) = reference::LeadIn::of(motion) else {
+        return run(motion);
     };
     let mut working = motion.clone();
     lead.set_aside(&mut working);
-    let retimed = retime_working(&working, target, config, codebook, progress)?;
+    let retimed = run(&working)?;
     Ok(with_reference_pose(retimed, motion, &lead))
 }
 
@@ -306,7 +314,8 @@ const COPY_ANGLE: f64 = 0.01;
 
 /// A result of `motion` retimed with its lead-in `lead` set aside: those frames go back as the
 /// result's first frames when the result plays the clip's start, placed as the method placed
-/// the frame after them; no output frame counts as a copy of one of them.
+/// the frame after them; an output frame counts as a copy of one of them only where it is that
+/// input frame exactly (a frame-level method's first frames).
 fn with_reference_pose(mut retimed: Retimed, motion: &Motion, lead: &reference::LeadIn) -> Retimed {
     let lead_in = lead.frames;
     for copy in retimed.copies.iter_mut().filter(|c| c.is_some_and(|f| f < lead_in)) {
@@ -330,16 +339,33 @@ fn with_reference_pose(mut retimed: Retimed, motion: &Motion, lead: &reference::
     if starts {
         let out = &mut retimed.motion;
         for frame in 0..lead_in {
-            let turn = out.rotation(frame, 0) * lead.working_rotation(motion, frame, 0).inverse();
-            out.set_rotation(frame, 0, turn * motion.rotation(frame, 0));
+            let (rotation, translation) = (
+                lead.working_rotation(motion, frame, 0),
+                lead.working_translation(motion, frame, 0),
+            );
+            // A root the method left where the working clip has it gets the input's exactly
+            // (the frame is then a copy of the input's, below); else the method's placement.
+            if out.rotation(frame, 0) == rotation && out.translation(frame, 0) == translation {
+                out.set_rotation(frame, 0, motion.rotation(frame, 0));
+                out.set_translation(frame, 0, motion.translation(frame, 0));
+            } else {
+                let turn = out.rotation(frame, 0) * rotation.inverse();
+                out.set_rotation(frame, 0, turn * motion.rotation(frame, 0));
+                let offset = motion.translation(frame, 0) - translation;
+                out.set_translation(frame, 0, out.translation(frame, 0) + turn * offset);
+            }
             for joint in 1..motion.num_joints() {
                 out.set_rotation(frame, joint, motion.rotation(frame, joint));
             }
-            let working = lead.working_translation(motion, frame, 0);
-            let offset = motion.translation(frame, 0) - working;
-            out.set_translation(frame, 0, out.translation(frame, 0) + turn * offset);
             for &joint in motion.translated_joints().iter().skip(1) {
                 out.set_translation(frame, joint, motion.translation(frame, joint));
+            }
+            let copy = (0..motion.num_joints()).all(|j| {
+                out.rotation(frame, j) == motion.rotation(frame, j)
+                    && out.translation(frame, j) == motion.translation(frame, j)
+            });
+            if let Some(slot) = retimed.copies.get_mut(frame) {
+                *slot = copy.then_some(frame);
             }
         }
     }
@@ -722,13 +748,9 @@ pub fn retime_external(
 ) -> Result<Retimed, RetimeError> {
     let target = config.target.resolve(motion.num_frames(), motion.frame_time_secs())?;
     let external = Some((method, run));
-    let Some(lead) = reference::LeadIn::of(motion) else {
-        return synthesize(motion, target, config, None, &mut |_| {}, external);
-    };
-    let mut working = motion.clone();
-    lead.set_aside(&mut working);
-    let retimed = synthesize(&working, target, config, None, &mut |_| {}, external)?;
-    Ok(with_reference_pose(retimed, motion, &lead))
+    around_lead_in(motion, |working| {
+        synthesize(working, target, config, None, &mut |_| {}, external)
+    })
 }
 
 fn synthesize_external(

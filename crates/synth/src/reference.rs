@@ -67,11 +67,6 @@ pub fn lead_in(motion: &Motion) -> usize {
     1 + (1..=settle).take_while(|&f| largest_turn(motion, f) > SETTLE_RATIO * median).count()
 }
 
-/// Whether `motion` starts with a reference pose (see the module's doc).
-pub fn starts_with_reference_pose(motion: &Motion) -> bool {
-    lead_in(motion) > 0
-}
-
 /// A clip's [`lead_in`] frames as the input has them and as the methods get them: the motion
 /// after them played backwards at its first step's velocity (each joint's rotation and
 /// translation from the first frame after the lead-in to the next, extrapolated). Not a hold:
@@ -167,14 +162,14 @@ mod tests {
     #[test]
     fn a_rest_frame_before_the_motion_is_found_and_replaced() {
         let clip = demo(&DemoConfig::default()).motion;
-        assert!(!starts_with_reference_pose(&clip), "the demo has no reference pose");
+        assert_eq!(lead_in(&clip), 0, "the demo has no reference pose");
         assert!(without_reference_pose(&clip).is_none());
         // Its first frame set to the rest pose (every joint unrotated), as CMU conversions have.
         let mut with_rest = clip.clone();
         for joint in 0..clip.num_joints() {
             with_rest.set_rotation(0, joint, DQuat::IDENTITY);
         }
-        assert!(starts_with_reference_pose(&with_rest));
+        assert!(lead_in(&with_rest) > 0);
         let (working, frames) = without_reference_pose(&with_rest).unwrap();
         assert_eq!(frames, 1, "the demo does not settle after it");
         for joint in 0..clip.num_joints() {
@@ -203,8 +198,8 @@ mod tests {
             for joint in (0..clip.num_joints()).filter(|_| frames > 0) {
                 rest.set_rotation(0, joint, DQuat::IDENTITY);
             }
-            assert!(!starts_with_reference_pose(&short), "{frames} frames");
-            assert_eq!(starts_with_reference_pose(&rest), frames >= 5, "{frames} frames");
+            assert_eq!(lead_in(&short), 0, "{frames} frames");
+            assert_eq!(lead_in(&rest) > 0, frames >= 5, "{frames} frames");
         }
     }
 
@@ -260,7 +255,7 @@ mod tests {
             m.set_rotation(0, 1, DQuat::from_rotation_x(angle) * still.rotation(0, 1));
             m
         };
-        assert!(!starts_with_reference_pose(&turned(0.05)));
-        assert!(starts_with_reference_pose(&turned(0.5)));
+        assert_eq!(lead_in(&turned(0.05)), 0);
+        assert!(lead_in(&turned(0.5)) > 0);
     }
 }

@@ -129,3 +129,28 @@ fn retiming_in_place_gives_the_same_result_and_leaves_the_clip_as_it_was() {
     assert!(mosum_synth::retime_in_place(&mut lent, &config, None, &mut |_| {}).is_err());
     assert_eq!(lent, motion);
 }
+
+/// A frame-level method whose result starts with the working clip's first frames gets the
+/// lead-in back as exact copies of the input's frames: the writer then writes the input's own
+/// channel values for them, bit for bit (here a calibration pose, every joint turned 0.3 rad about a skew axis,
+/// whose angles a conversion from quaternions would round).
+#[test]
+fn a_put_back_lead_in_is_written_as_the_inputs_own_values() {
+    let mut posed = demo(&DemoConfig::default()).motion;
+    let pose = DQuat::from_axis_angle(mosum_motion::DVec3::new(1.0, 2.0, -1.0).normalize(), 0.3);
+    for joint in 0..posed.num_joints() {
+        posed.set_rotation(0, joint, pose);
+    }
+    let file = mosum_bvh::BvhFile::from_motion(&posed);
+    let motion = file.to_motion().unwrap();
+    assert_eq!(mosum_synth::reference::lead_in(&motion), 1);
+    // One frame longer by frame removal/duplication: output frame k shows input time
+    // k (n - 1) / n, within a step's hundredth of frame k over the first frames.
+    let frames = motion.num_frames() + 1;
+    let config = RetimeConfig::new(TargetLength::Frames(frames), Method::Resample);
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.reference_pose, Some(ReferencePose { frames: 1, kept: true }));
+    assert_eq!(result.copies[0], Some(0), "frame 0 is the input's frame 0");
+    let written = file.with_motion_copying(&result.motion, &result.copies).unwrap();
+    assert_eq!(written.frame(0), file.frame(0));
+}
