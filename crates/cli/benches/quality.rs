@@ -257,15 +257,26 @@ fn expansion_bound(clip: &Path) -> String {
     )
 }
 
-/// One table row: fit, eval, and the figures, with the issue 3 bounds they miss; `Err` (with a
-/// reason) when a step failed.
-fn row(
-    binary: &str,
-    clip: &Path,
-    method: &str,
-    scale: &str,
-    dir: &Path,
-) -> Result<(String, Vec<String>, Vec<String>), String> {
+/// How many times its source's largest turn a joint may turn in one frame before the bench
+/// lists it (the clean-up's evening margin, `mosum_synth::cleanup::measure::EVEN_TURN_MARGIN`;
+/// no issue bound).
+const TURN_LISTED: f64 = 3.0;
+
+/// One result's figures.
+struct Row {
+    /// The table cells after the clip, method and length, joined.
+    cells: String,
+    /// The issue 3 bounds missed, as words.
+    misses: Vec<String>,
+    /// The issue 4 checks missed (content results), as words.
+    content: Vec<String>,
+    /// The fastest joint turn, as words, where it is above [`TURN_LISTED`] at either rate.
+    turn: Option<String>,
+}
+
+/// One table row: fit, eval, and the figures, with the bounds they miss; `Err` (with a reason)
+/// when a step failed.
+fn row(binary: &str, clip: &Path, method: &str, scale: &str, dir: &Path) -> Result<Row, String> {
     let out = dir.join(format!("{method}-{scale}.bvh"));
     let fit = Command::new(binary)
         .args(["fit", "--quiet", "--force", "--method", method, "--scale", scale, "-o"])
@@ -293,16 +304,37 @@ fn row(
         cell(number(physical, "joint_speed")),
         cell(number(physical, "matched_speed")),
         cell(number(physical, "drift")),
+        cell(number(physical, "fastest_turn")),
         // At the input's own rate (the comparison runs at 30 fps above 40 fps).
         cell(number(own, "joint_speed")),
         cell(number(own, "motion_jump")),
+        cell(number(own, "fastest_turn")),
         cell(own_report["distinctive"]["intact"].as_f64()),
         cell(own_report["distinctive"]["mean_appearances"].as_f64()),
         cell(own_report["coverage"].as_f64()),
     ];
     let own_checked = resampled.then_some(&own_report);
     let content = (method == "content").then(|| content_misses(scale, &report, own_checked));
-    Ok((cells.join(" | "), misses(physical, own), content.unwrap_or_default()))
+    Ok(Row {
+        cells: cells.join(" | "),
+        misses: misses(physical, own),
+        content: content.unwrap_or_default(),
+        turn: turn_words(physical, own),
+    })
+}
+
+/// The fastest joint turn at the metrics' rate and at the input's own, where either is above
+/// [`TURN_LISTED`] times the source's.
+fn turn_words(physical: &serde_json::Value, own: &serde_json::Value) -> Option<String> {
+    let words = |m: &serde_json::Value| {
+        let turn = &m["fastest_turn"];
+        let ratio = turn["ratio"].as_f64()?;
+        let joint = turn["joint"].as_str().unwrap_or("?");
+        Some((ratio, format!("{ratio:.2}x ({joint})")))
+    };
+    let (at_30, at_own) = (words(physical)?, words(own)?);
+    (at_30.0 > TURN_LISTED || at_own.0 > TURN_LISTED)
+        .then(|| format!("{}, {} at own fps", at_30.1, at_own.1))
 }
 
 /// `mosum eval --json` (with `--own-rate` when `own_rate`) of `result` against `clip`.
@@ -391,18 +423,22 @@ fn main() {
     };
     println!(
         "| clip | method | length | intact | appears | coverage | sliding | jerk | jump | speed \
-         | matched | drift | speed, own fps | jump, own fps | intact, own fps | appears, own fps \
-         | coverage, own fps |"
+         | matched | drift | turn | speed, own fps | jump, own fps | turn, own fps | intact, own fps \
+         | appears, own fps | coverage, own fps |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let (mut results, mut missed) = (0, Vec::new());
     let (mut content_results, mut content_missed) = (0, Vec::new());
+    let mut turns = Vec::new();
     for (path, name) in &clips {
         for method in ["content", "patch"] {
             for scale in ["0.5", "2"] {
                 match row(binary, path, method, scale, dir.path()) {
-                    Ok((cells, misses, content)) => {
+                    Ok(Row { cells, misses, content, turn }) => {
                         println!("| {name} | {method} | {scale}x | {cells} |");
+                        if let Some(turn) = turn {
+                            turns.push(format!("{name} {method} {scale}x: {turn}"));
+                        }
                         results += 1;
                         content_results += usize::from(method == "content");
                         if !content.is_empty() {
@@ -445,6 +481,14 @@ fn main() {
         content_missed.len()
     );
     for line in &content_missed {
+        println!("- {line}");
+    }
+    println!(
+        "\njoints turned faster than {TURN_LISTED}x their source's largest turn in one frame \
+         (no issue bound; the clean-up's evening margin) in {} of {results} results:",
+        turns.len()
+    );
+    for line in &turns {
         println!("- {line}");
     }
 }

@@ -46,5 +46,5 @@ pub mod warp;
 pub use config::MetricsConfig;
 pub use error::{Clip, MetricsError};
 pub use evaluate::evaluate;
-pub use physical::{Comparison, OwnRate, PhysicalMeasures};
+pub use physical::{Comparison, FastestTurn, OwnRate, PhysicalMeasures};
 pub use report::{ClipInfo, Distinctive, DistinctiveWindow, Evaluation, Span, Tiling};

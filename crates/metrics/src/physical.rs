@@ -10,8 +10,8 @@ use mosum_features::{BodyFrame, ContactConfig, Contacts, FootJoints};
 use mosum_motion::Motion;
 use mosum_synth::cleanup::JointPositions;
 use mosum_synth::cleanup::measure::{
-    foot_sliding, largest_jump, largest_jump_from, max_distance, mean_joint_speed,
-    mean_joint_speed_from, mean_point, root_path,
+    foot_sliding, largest_jump, largest_jump_from, largest_turns_from, max_distance,
+    mean_joint_speed, mean_joint_speed_from, mean_point, root_path, turn_floor,
 };
 use mosum_synth::reference::lead_in;
 use serde::{Deserialize, Serialize};
@@ -45,6 +45,53 @@ impl Comparison {
     }
 }
 
+/// The joint, root aside, whose largest one-frame turn of its local rotation in the result is
+/// the most times its largest in the source, each motion's steps out of a leading reference
+/// pose and its settle left out ([`lead_in`]). It sees a limb that snaps or flips where a pin
+/// or a seam needs it to, which the largest jump can miss: a twist about a bone moves no joint
+/// (*measured here*: an IK twist, since fixed, turned a thigh of cmu_12_01_walk at 2x by 1.85
+/// rad in one frame, 28 times its largest, while the largest jump stayed within the source's). The root is left out: the clean-up turns it
+/// on purpose (headings), and its pops move every joint, which the jumps see. A joint the source
+/// hardly turns counts as turning at least `mosum_synth::cleanup::measure::turn_floor` (1 rad/s)
+/// for the ratio. All `None` when either motion has no step left or no joint but the root.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FastestTurn {
+    /// The joint's name.
+    pub joint: Option<String>,
+    /// Its largest turn in the source, radians per frame.
+    pub source: Option<f64>,
+    /// Its largest turn in the result, radians per frame.
+    pub result: Option<f64>,
+    /// `result / max(source, floor)`.
+    pub ratio: Option<f64>,
+}
+
+impl FastestTurn {
+    /// Measures `source` and `result` (same skeleton topology and frame time).
+    pub fn measure(source: &Motion, result: &Motion) -> FastestTurn {
+        let (first_source, first_result) = (lead_in(source), lead_in(result));
+        if source.num_frames() <= first_source + 1 || result.num_frames() <= first_result + 1 {
+            return FastestTurn::default();
+        }
+        let floor = turn_floor(source.frame_time_secs());
+        let before = largest_turns_from(source, first_source);
+        let after = largest_turns_from(result, first_result);
+        let fastest = (1..before.len().min(after.len()))
+            .map(|joint| (joint, after[joint] / before[joint].max(floor)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let Some((joint, ratio)) = fastest else {
+            return FastestTurn::default();
+        };
+        FastestTurn {
+            joint: Some(source.skeleton().joint(joint).name.clone()),
+            source: Some(before[joint]),
+            result: Some(after[joint]),
+            ratio: Some(ratio),
+        }
+    }
+}
+
 /// A motion at the comparison rate with its world positions.
 #[derive(Debug)]
 pub(crate) struct Measured<'a> {
@@ -53,7 +100,7 @@ pub(crate) struct Measured<'a> {
 }
 
 /// The physical measures of a result against its source.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicalMeasures {
     /// Mean horizontal speed of the foot joints while in contact (labels computed on each
@@ -85,6 +132,9 @@ pub struct PhysicalMeasures {
     pub matched_speed: Comparison,
     /// Furthest planar root distance from the source's mean root position, body heights.
     pub drift: Comparison,
+    /// The joint that turns fastest against its source's turns.
+    #[serde(default)]
+    pub fastest_turn: FastestTurn,
     /// The largest jump and the joint speed again at the input's own frame rate, when the
     /// comparison ran at another (inputs above `max_fps`): a check at the file's own rate also
     /// sees the capture's motion between the comparison's samples, which a result synthesized
@@ -94,7 +144,7 @@ pub struct PhysicalMeasures {
 }
 
 /// [`PhysicalMeasures::own_rate`].
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OwnRate {
     /// The input's frame rate, frames per second.
@@ -109,6 +159,9 @@ pub struct OwnRate {
     /// [`PhysicalMeasures::motion_speed`] at this rate.
     #[serde(default)]
     pub motion_speed: Comparison,
+    /// [`PhysicalMeasures::fastest_turn`] at this rate.
+    #[serde(default)]
+    pub fastest_turn: FastestTurn,
 }
 
 impl OwnRate {
@@ -133,6 +186,7 @@ impl OwnRate {
                 motion_speed(source, &a, body),
                 motion_speed(result, &b, body),
             ),
+            fastest_turn: FastestTurn::measure(source, result),
         }
     }
 }
@@ -173,6 +227,7 @@ impl PhysicalMeasures {
                 matched_speed(result.positions, &every_frame, body, frame_time),
             ),
             drift: both(&drift),
+            fastest_turn: FastestTurn::measure(source.motion, result.motion),
             own_rate: None,
         })
     }

@@ -7,7 +7,7 @@ use mosum_motion::Motion;
 use serde::Serialize;
 
 use crate::config::MetricsConfig;
-use crate::physical::{Comparison, PhysicalMeasures};
+use crate::physical::{Comparison, FastestTurn, PhysicalMeasures};
 
 /// Length and rate of one motion, as given (before resampling to the comparison rate).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -177,6 +177,12 @@ impl Evaluation {
                 opt(m.ratio, 2)
             )
         };
+        let turned = |t: &FastestTurn| match (&t.joint, t.result, t.source, t.ratio) {
+            (Some(joint), Some(result), Some(source), Some(ratio)) => {
+                format!("{result:.4} (source {source:.4}, {ratio:.2}x, {joint})")
+            }
+            _ => "n/a".into(),
+        };
         let window = fmt_secs(c.window_secs);
         let d = &self.distinctive;
         let mut rows: Vec<[String; 4]> = vec![
@@ -317,6 +323,12 @@ impl Evaluation {
                 "furthest root distance from the source's mean root position".into(),
             ],
             [
+                "fastest joint turn".into(),
+                turned(&p.fastest_turn),
+                "rad/frame".into(),
+                "the joint whose largest turn is the most times its source's (snaps, flips)".into(),
+            ],
+            [
                 "order".into(),
                 opt(self.order, 3),
                 "rank corr.".into(),
@@ -347,6 +359,12 @@ impl Evaluation {
                 format!("joint speed after pose, {at}"),
                 compare(&own.motion_speed, 3),
                 "bh/s".into(),
+                "the same at the input's own frame rate".into(),
+            ]);
+            rows.push([
+                format!("fastest joint turn, {at}"),
+                turned(&own.fastest_turn),
+                "rad/frame".into(),
                 "the same at the input's own frame rate".into(),
             ]);
         }

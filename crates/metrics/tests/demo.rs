@@ -223,7 +223,7 @@ fn a_fast_input_is_also_measured_at_its_own_rate() {
     let shaken =
         shifted(&fine, |f| if f % 2 == 1 { DVec3::new(0.05, 0.0, 0.0) } else { DVec3::ZERO });
     let e = eval(&fine, &shaken);
-    let own = e.physical.own_rate.expect("measured at 120 fps");
+    let own = e.physical.own_rate.as_ref().expect("measured at 120 fps");
     assert!((own.fps - 120.0).abs() < 1e-6);
     let (at_30, at_120) = (ratio(e.physical.joint_speed.ratio), ratio(own.joint_speed.ratio));
     assert!(at_120 > at_30 + 0.05, "the shake shows at 120 fps: {at_30} vs {at_120}");
@@ -262,4 +262,38 @@ fn the_steps_out_of_a_leading_rest_pose_are_measured_apart() {
     popped.set_rotation(600, 1, mosum_motion::DQuat::from_rotation_x(1.0) * rest.rotation(600, 1));
     let e = eval(&rest, &popped).physical;
     assert!(ratio(e.motion_jump.ratio) > 1.5, "{:?}", e.motion_jump);
+}
+
+/// A twist about a bone moves no joint, so the largest jump cannot see it; the fastest joint
+/// turn does and names the joint.
+#[test]
+fn a_limb_twisted_in_one_frame_shows_in_the_fastest_turn_and_not_in_the_jump() {
+    let s = source();
+    let same = eval(&s, &s).physical.fastest_turn;
+    assert!((ratio(same.ratio) - 1.0).abs() < 1e-9, "{same:?}");
+    // A joint whose one child is a leaf, twisted by 0.6 rad at one frame about the bone to that
+    // child: no joint position changes.
+    let skeleton = s.skeleton();
+    let children =
+        |j: usize| (0..s.num_joints()).filter(move |&c| skeleton.joint(c).parent == Some(j));
+    let (joint, child) = (1..s.num_joints())
+        .find_map(|j| {
+            let mut kids = children(j);
+            let (first, second) = (kids.next()?, kids.next());
+            (second.is_none() && children(first).next().is_none()).then_some((j, first))
+        })
+        .expect("a joint with one leaf child");
+    let axis = skeleton.joint(child).offset.normalize();
+    let mut twisted = s.clone();
+    let twist = mosum_motion::DQuat::from_axis_angle(axis, 0.6);
+    twisted.set_rotation(600, joint, s.rotation(600, joint) * twist);
+    let e = eval(&s, &twisted);
+    let turn = &e.physical.fastest_turn;
+    let name = skeleton.joint(joint).name.as_str();
+    assert_eq!(turn.joint.as_deref(), Some(name), "{turn:?}");
+    assert!(ratio(turn.ratio) > 2.0, "{turn:?}");
+    assert!((ratio(e.physical.largest_jump.ratio) - 1.0).abs() < 1e-6, "no joint moved");
+    let table = e.table();
+    let line = table.lines().find(|l| l.contains("fastest joint turn")).expect("a turn row");
+    assert!(line.contains(name), "{line}");
 }

@@ -141,9 +141,22 @@ pub fn largest_jump_from(positions: &JointPositions, body: &BodyFrame, first: us
 /// Per joint, the largest change of its local rotation from one frame to the next, radians
 /// (0 for fewer than 2 frames).
 pub fn largest_turns(motion: &Motion) -> Vec<f64> {
+    largest_turns_from(motion, 0)
+}
+
+/// [`largest_turns`] over the steps from frame `first` on (0 for a joint without one).
+pub fn largest_turns_from(motion: &Motion, first: usize) -> Vec<f64> {
+    let steps = first + 1..motion.num_frames();
     (0..motion.num_joints())
-        .map(|joint| (1..motion.num_frames()).map(|f| turn(motion, f, joint)).fold(0.0, f64::max))
+        .map(|joint| steps.clone().map(|f| turn(motion, f, joint)).fold(0.0, f64::max))
         .collect()
+}
+
+/// The smallest largest turn (radians) that a joint of a clip at frame time `frame_time_secs`
+/// is taken to have, for the allowance of [`turn_allowance`] and for turn ratios: a joint its
+/// source hardly turns may still turn this fast.
+pub fn turn_floor(frame_time_secs: f64) -> f64 {
+    MIN_TURN_SPEED * frame_time_secs
 }
 
 /// The change of joint `joint`'s local rotation from frame `frame - 1` to `frame`, radians.
@@ -169,7 +182,7 @@ pub fn turn_allowance(motion: &Motion, largest: &[f64], margin: f64) -> Vec<f64>
     if largest.len() != motion.num_joints() {
         return Vec::new();
     }
-    let floor = MIN_TURN_SPEED * motion.frame_time_secs();
+    let floor = turn_floor(motion.frame_time_secs());
     let allowed = |(joint, &limit): (usize, &f64)| {
         if joint == 0 { f64::INFINITY } else { (margin * limit).max(floor) }
     };
