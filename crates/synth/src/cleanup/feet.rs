@@ -101,6 +101,10 @@ pub(crate) fn legs(skeleton: &Skeleton, feet: &FootJoints) -> (Vec<Leg>, usize) 
     (legs, joints.len() - pinned)
 }
 
+/// Share of the source's largest frame step that easing into or out of a pin may add in one
+/// frame (longer eases for larger corrections, so that the pop guard need not undo them).
+const PIN_STEP_SHARE: f64 = 0.5;
+
 /// Per frame, the eased pin of one foot joint.
 #[derive(Clone, Debug)]
 struct Pins {
@@ -136,10 +140,13 @@ fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
 /// Eased pins of foot joint `joint`, and how many runs they change. A run wholly inside frames
 /// marked in `keep` (copies of the source) is left alone unless its foot slides faster than
 /// `slide_cap` (file units per frame), then slowed to it; a run that overlaps kept frames leaves
-/// those where they are and pins its other frames to where the foot is at the nearest kept
-/// frame of the run; any other run is pinned to its mean position. The ease into and out of a
-/// run lasts `ease_frames`, longer for a correction that would otherwise step further than
-/// `step_budget` (file units) in one frame.
+/// those where they are and pins its other frames to where the foot is at the kept frame of
+/// the run before them, or after them where none is before; between two, the foot moves from
+/// the one place to the other about the middle, no faster than `largest_step` (the source's
+/// largest frame step, file units) and over at most `ease_frames`. Any other run is pinned to
+/// its mean position. The ease into and out of a run lasts `ease_frames`, longer for a
+/// correction that would otherwise step further than [`PIN_STEP_SHARE`] of `largest_step` in
+/// one frame.
 #[allow(clippy::too_many_arguments)]
 fn pins(
     positions: &JointPositions,
@@ -150,8 +157,9 @@ fn pins(
     ease_frames: usize,
     keep: &[bool],
     slide_cap: Option<f64>,
-    step_budget: f64,
+    largest_step: f64,
 ) -> (Pins, usize) {
+    let step_budget = PIN_STEP_SHARE * largest_step;
     let n = positions.num_frames();
     let mut weight = vec![0.0; n];
     let mut offset = vec![DVec3::ZERO; n];
@@ -181,8 +189,8 @@ fn pins(
         }
         pinned += 1;
         if !kept.is_empty() && !all_kept {
-            // Kept frames stay (capped), the others are pinned to the foot at the nearest kept
-            // frame of the run: the last one before, or the first one after.
+            // Kept frames stay (capped), the others are pinned to the foot at the kept frames of
+            // the run around them: the last one before, the first one after, or between both.
             let at = |frame: usize| -> DVec3 {
                 match &capped {
                     Some(c) => c[kept.binary_search(&frame).unwrap_or(0)],
@@ -202,19 +210,32 @@ fn pins(
                 if is_kept(frame) {
                     next = Some(frame);
                 }
-                let nearest = match (previous[frame - start], next) {
-                    (Some(p), Some(n)) => {
-                        if frame - p <= n - frame {
-                            p
+                inside[frame] = Some(match (previous[frame - start], next) {
+                    // Between two kept frames (copies from either side of a seam, whose feet
+                    // may stand apart: cmu/002_05 at 0.5x, 0.13 body heights) the foot moves
+                    // from the one to the other with the cubic ease about the gap's middle, in
+                    // as few frames as keep its steps within the source's largest. Pinned to
+                    // the nearer one, the leg snapped there (002_05: a foot turned 0.55 rad in
+                    // one frame, 12 times its largest turn in the source); eased over the whole
+                    // gap, the foot glided (formats/A_test's first 11 s at 0.5x: foot sliding
+                    // 1.48 times the source's, from 1.09).
+                    (Some(p), Some(n)) if n > p => {
+                        let (from, to) = (at(p), at(n));
+                        // The cubic ease's steepest step is 1.5 / width of the move.
+                        let needed = if largest_step > 0.0 {
+                            1.5 * (to - from).length() / largest_step
                         } else {
-                            n
-                        }
+                            f64::INFINITY
+                        };
+                        let width = needed.ceil().clamp(2.0, (ease_frames + 1).max(2) as f64);
+                        let width = width.min((n - p) as f64);
+                        let x = (frame as f64 - (p + n) as f64 / 2.0) / width + 0.5;
+                        to + (from - to) * ease(x)
                     }
-                    (Some(p), None) => p,
-                    (None, Some(n)) => n,
-                    (None, None) => frame,
-                };
-                inside[frame] = Some(at(nearest));
+                    (Some(p), _) => at(p),
+                    (None, Some(n)) => at(n),
+                    (None, None) => positions.at(frame, joint),
+                });
             }
         }
         // The correction at the run's first and last frame, faded out over the swing.
@@ -336,7 +357,8 @@ pub(crate) struct PinOutcome {
 }
 
 /// Pins every contact run of the pinnable legs, except runs that lie wholly inside frames
-/// marked in `keep` (one entry per frame, or empty).
+/// marked in `keep` (one entry per frame, or empty); `largest_step` is the source's largest
+/// frame step of any joint (file units), which bounds the steps that the pins add.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn pin(
     motion: &mut Motion,
@@ -348,7 +370,7 @@ pub(crate) fn pin(
     ease_frames: usize,
     keep: &[bool],
     slide_cap: Option<f64>,
-    step_budget: f64,
+    largest_step: f64,
 ) -> PinOutcome {
     let positions = JointPositions::compute(motion);
     let mut outcome = PinOutcome::default();
@@ -366,7 +388,7 @@ pub(crate) fn pin(
                 ease_frames,
                 keep,
                 slide_cap,
-                step_budget,
+                largest_step,
             );
             outcome.runs += pinned;
             pins

@@ -127,10 +127,6 @@ pub struct CleanupReport {
     pub mean_speed_ratio_after: Option<f64>,
 }
 
-/// Share of the source's largest frame step that easing into or out of a pin may add in one
-/// frame (longer eases for larger corrections, so that the pop guard need not undo them).
-const PIN_STEP_SHARE: f64 = 0.5;
-
 /// Measures of one state of the result.
 struct Measures {
     sliding: Option<f64>,
@@ -263,7 +259,7 @@ pub fn clean_up_keeping(
             ease_frames,
             &kept,
             source.foot_sliding.map(|s| s * body.body_height * result.frame_time_secs()),
-            PIN_STEP_SHARE * source.largest_jump * body.body_height,
+            source.largest_jump * body.body_height,
         );
     }
     let frames_lifted = if config.keep_above_floor {

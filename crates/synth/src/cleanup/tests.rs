@@ -483,6 +483,57 @@ fn far_apart_kept_stretches_of_one_contact_run_are_capped_each_on_its_own() {
     }
 }
 
+/// Two kept stretches of one contact run with a gap between them whose feet stand apart (the
+/// copies on either side of a seam): the pinned foot stays where it stands at the last kept
+/// frame, then moves to where it stands at the next about the gap's middle, over the ease's
+/// frames; pinned to the nearer stretch, it jumped the whole way in one frame.
+#[test]
+fn a_foot_between_kept_stretches_moves_over_the_ease_not_in_one_frame() {
+    let setup = Setup::demo();
+    let n = setup.motion.num_frames();
+    let height = setup.body.body_height;
+    let (gap_start, gap_end) = (300, 360);
+    // The root slides 0.15 body heights across the gap (the feet with it), smoothly.
+    let apart = 0.15 * height;
+    let mut result = shift_root(&setup.motion, |frame| {
+        let x = ((frame as f64 - gap_start as f64) / (gap_end - gap_start) as f64).clamp(0.0, 1.0);
+        DVec3::new(apart * x * x * (3.0 - 2.0 * x), 0.0, 0.0)
+    });
+    let feet = setup.feet.joints.len();
+    let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
+    let keep: Vec<bool> = (0..n).map(|f| !(gap_start..gap_end).contains(&f)).collect();
+    let config = CleanupConfig {
+        translation: TranslationMode::Off,
+        even_pops: false,
+        guard_pops: false,
+        ..CleanupConfig::default()
+    };
+    let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
+    clean_up_keeping(&mut result, &contacts, body, feet_joints, stats, &config, &keep).unwrap();
+    let after = JointPositions::compute(&result);
+    let ease = config.ease_frames(setup.motion.frame_time_secs()) as f64;
+    for joint in feet_joints.joints.iter().map(|f| f.joint) {
+        // Where the clean-up leaves the foot at the kept frames (slowed where it slides).
+        let (from, to) = (after.at(gap_start - 1, joint), after.at(gap_end, joint));
+        let moved = (to - from).length();
+        assert!(moved > 0.1 * height, "the feet stand apart: {moved}");
+        // Still at the last kept frame's place over the gap's first part, at the next's over
+        // its last part.
+        let held = (after.at(gap_start + 5, joint) - from).length() / height;
+        assert!(held < 1e-3, "joint {joint}: held {held} body heights off");
+        let landed = (after.at(gap_end - 5, joint) - to).length() / height;
+        assert!(landed < 1e-3, "joint {joint}: landed {landed} body heights off");
+        // The move's steepest step is within the source's largest step (when the ease's frames
+        // allow it), and no single frame makes most of it.
+        let largest = (gap_start..=gap_end)
+            .map(|f| (after.at(f, joint) - after.at(f - 1, joint)).length())
+            .fold(0.0, f64::max);
+        let allowed = (stats.largest_jump * height).max(1.5 * moved / (ease + 1.0));
+        assert!(largest <= 1.05 * allowed, "joint {joint}: {largest} against {allowed}");
+        assert!(largest < 0.75 * moved, "joint {joint}: {largest} of {moved} in one frame");
+    }
+}
+
 /// A locomotion summary that cut the source's turn away and walks on out of its range is held
 /// inside it (the soft clamp's 1.1x).
 #[test]
