@@ -123,6 +123,45 @@ pub enum EndOrientation {
     World(DQuat),
 }
 
+/// Which side a two-bone chain's mid joint bends to in a solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BendHint {
+    /// Its current side where the chain is bent (the new bend plane as close as possible to
+    /// the current one); this world direction where it is (nearly) straight.
+    Pole(DVec3),
+    /// A world axis the mid joint turns about like a hinge (a knee's, as its thigh carries it),
+    /// signed so that the mid joint bends towards `axis x (target - root)`. The chain keeps its
+    /// current side and plane where it is about as bent as the solve bends it
+    /// ([`own_bend_share`]) and that side is on the hinge's; else it bends about the hinge, so
+    /// a nearly straight chain's noisy side and plane give way to the hinge's.
+    Hinge(DVec3),
+}
+
+/// A chain bent at most this share as far as the solve bends it follows the hinge alone
+/// ([`own_bend_share`]).
+const OWN_BEND_FROM: f64 = 0.1;
+/// A chain bent at least this share as far as the solve bends it keeps its own side alone.
+const OWN_BEND_FULL: f64 = 0.5;
+
+/// How much of its own bend side and plane a chain keeps against a [`BendHint::Hinge`] when a
+/// solve bends it from `bend` to `new_bend` (each the sine of the upper bone's angle off the
+/// root-end line): 0 up to [`MIN_BEND`], else rising with the cubic ease from 0 where `bend` is
+/// [`OWN_BEND_FROM`] of `new_bend` to 1 where it is [`OWN_BEND_FULL`] of it (1 where the solve
+/// bends it no further). A nearly straight chain's side is noise that swings fast as it passes
+/// straight (*measured here*: a standing leg of formats/A_test, bent 0.002, turned its side 1.7
+/// rad in one frame); a solve that bends it much further, as a foot pin does (0.047), turned
+/// the knee with it (0.14 rad in one frame, 5.4 times the leg's largest turn).
+pub fn own_bend_share(bend: f64, new_bend: f64) -> f64 {
+    if bend <= MIN_BEND {
+        return 0.0;
+    }
+    if new_bend <= bend {
+        return 1.0;
+    }
+    let x = ((bend / new_bend - OWN_BEND_FROM) / (OWN_BEND_FULL - OWN_BEND_FROM)).clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
 /// Unit vector along `v`, or `None` when `v` is shorter than `min_length`.
 fn unit(v: DVec3, min_length: f64) -> Option<DVec3> {
     let length = v.length();
@@ -162,6 +201,18 @@ pub fn solve_two_bone(
     target: DVec3,
     pole: DVec3,
 ) -> TwoBoneSolution {
+    solve_two_bone_with(root, mid, end, target, BendHint::Pole(pole))
+}
+
+/// [`solve_two_bone`] with the bend side given by `hint` ([`BendHint::Pole`] is
+/// [`solve_two_bone`]).
+pub fn solve_two_bone_with(
+    root: DVec3,
+    mid: DVec3,
+    end: DVec3,
+    target: DVec3,
+    hint: BendHint,
+) -> TwoBoneSolution {
     let upper_vec = mid - root;
     let lower_vec = end - mid;
     let l1 = upper_vec.length();
@@ -170,19 +221,42 @@ pub fn solve_two_bone(
     let tiny = DEGENERATE * scale.max(1.0);
     let fallback_dir = unit(end - root, tiny)
         .or_else(|| unit(upper_vec, tiny))
-        .or_else(|| unit(pole, 0.0))
+        .or_else(|| match hint {
+            BendHint::Pole(pole) => unit(pole, 0.0),
+            BendHint::Hinge(_) => None,
+        })
         .unwrap_or(DVec3::Y);
     let to_target = target - root;
     let distance = to_target.length();
     let dir = unit(to_target, tiny).unwrap_or(fallback_dir);
     let reach = distance.clamp((l1 - l2).abs(), l1 + l2);
-    let bend = bend_direction(dir, upper_vec, end - root, pole, l1, tiny);
     let cos_root = if l1 > tiny && reach > tiny {
         ((l1 * l1 + reach * reach - l2 * l2) / (2.0 * l1 * reach)).clamp(-1.0, 1.0)
     } else {
         0.0
     };
     let sin_root = (1.0 - cos_root * cos_root).max(0.0).sqrt();
+    // The hinge's side, and how much of its own side the chain keeps against it.
+    let hinged = match hint {
+        BendHint::Hinge(axis) => unit(axis.cross(dir), 1e-9 * axis.length()).map(|side| {
+            let current = current_side(dir, upper_vec, end - root, l1, tiny);
+            let bent = current.map_or(0.0, |(_, bent)| bent);
+            let agrees = current.is_some_and(|(own, _)| own.dot(side) > 0.0);
+            let share = if agrees { own_bend_share(bent, sin_root) } else { 0.0 };
+            (axis, side, current.map(|(own, _)| own), share)
+        }),
+        BendHint::Pole(_) => None,
+    };
+    let bend = match (hint, hinged) {
+        (_, Some((_, side, Some(own), share))) if share > 0.0 => {
+            unit(share * own + (1.0 - share) * side, tiny).unwrap_or(side)
+        }
+        (_, Some((_, side, _, _))) => side,
+        (BendHint::Pole(pole), None) => bend_direction(dir, upper_vec, end - root, pole, l1, tiny),
+        (BendHint::Hinge(_), None) => {
+            bend_direction(dir, upper_vec, end - root, DVec3::ZERO, l1, tiny)
+        }
+    };
     let new_mid = root + l1 * (cos_root * dir + sin_root * bend);
     let new_end = root + reach * dir;
 
@@ -197,9 +271,28 @@ pub fn solve_two_bone(
             let normal_min = (l1 * l2 * MIN_BEND).max(tiny * tiny);
             let old_normal = unit(upper_vec.cross(lower_vec), normal_min);
             let new_normal = unit(new_upper.cross(new_lower), normal_min);
-            match (old_normal, new_normal) {
-                (Some(n0), Some(n1)) => frame_rotation(from, n0, to, n1),
-                _ => DQuat::from_rotation_arc(from, to),
+            let least = DQuat::from_rotation_arc(from, to);
+            // A plane's normal either way round: the one that the least rotation brings nearer
+            // the new plane's.
+            let turned = |n0: DVec3, n1: DVec3| {
+                let n0 = if (least * n0).dot(n1) < 0.0 { -n0 } else { n0 };
+                frame_rotation(from, n0, to, n1)
+            };
+            match (hinged, old_normal, new_normal) {
+                // About a hinge: its plane onto the new one, blended towards the chain's own
+                // plane's turn as far as the chain keeps its own side.
+                (Some((axis, _, _, share)), old, Some(n1)) => {
+                    let about = unit(perpendicular(axis, from), 1e-9 * axis.length())
+                        .map_or(least, |n0| turned(n0, n1));
+                    match old {
+                        Some(n0) if share >= 1.0 => turned(n0, n1),
+                        Some(n0) if share > 0.0 => about.slerp(turned(n0, n1), share).normalize(),
+                        _ => about,
+                    }
+                }
+                (Some(_), _, None) => least,
+                (None, Some(n0), Some(n1)) => frame_rotation(from, n0, to, n1),
+                (None, _, _) => least,
             }
         }
         _ => DQuat::IDENTITY,
@@ -234,6 +327,25 @@ fn bend_direction(
         .unwrap_or_else(|| dir.any_orthonormal_vector())
 }
 
+/// The chain's current bend side (unit, perpendicular to `dir`) and how far it is bent (the
+/// sine of the upper bone's angle off the root-end line `root_to_end`), where it is bent more
+/// than [`MIN_BEND`].
+fn current_side(
+    dir: DVec3,
+    upper_vec: DVec3,
+    root_to_end: DVec3,
+    l1: f64,
+    tiny: f64,
+) -> Option<(DVec3, f64)> {
+    let line = unit(root_to_end, tiny)?;
+    let offset = perpendicular(upper_vec, line);
+    let bent = offset.length() / l1.max(tiny);
+    if bent <= MIN_BEND || l1 <= tiny {
+        return None;
+    }
+    Some((unit(perpendicular(offset, dir), tiny)?, bent))
+}
+
 /// Moves `chain`'s end joint to `target` (world position) at `frame` by changing the local
 /// rotations of the chain's root and mid joints (and of the end joint, per `end_orientation`).
 /// All other local rotations and every translation stay as they were, so joints outside the
@@ -251,7 +363,8 @@ pub fn apply_two_bone_ik(
     end_orientation: EndOrientation,
 ) -> TwoBoneSolution {
     let world = pose(motion, frame);
-    apply_two_bone_ik_with_pose(motion, frame, &world, chain, target, pole, end_orientation)
+    let hint = BendHint::Pole(pole);
+    apply_two_bone_ik_with_pose(motion, frame, &world, chain, target, hint, end_orientation)
 }
 
 /// [`apply_two_bone_ik`] with the frame's world pose already computed (`world` must be
@@ -263,16 +376,16 @@ pub fn apply_two_bone_ik_with_pose(
     world: &Pose,
     chain: &TwoBoneChain,
     target: DVec3,
-    pole: DVec3,
+    hint: BendHint,
     end_orientation: EndOrientation,
 ) -> TwoBoneSolution {
     let [root, mid, end] = chain.joints();
-    let solution = solve_two_bone(
+    let solution = solve_two_bone_with(
         world.positions[root],
         world.positions[mid],
         world.positions[end],
         target,
-        pole,
+        hint,
     );
     let parent_world = |joint: usize| {
         motion.skeleton().parent(joint).map_or(DQuat::IDENTITY, |p| world.rotations[p])
@@ -361,6 +474,48 @@ mod tests {
         let least = (mid - root).angle_between(s.mid - root);
         let turned = s.upper.angle_between(DQuat::IDENTITY);
         assert!(turned <= least + 1e-6, "the thigh turned {turned} rad where {least} points it");
+    }
+
+    #[test]
+    fn a_barely_bent_chain_bends_about_its_hinge_whatever_its_own_side() {
+        // A leg bent by 0.003 of its thigh whose own side swings half round, as a standing
+        // leg's does when it passes straight; its knee hinges about -x (bending it forward,
+        // towards -x cross down = +z). Solved towards a nearer target, it bends forward
+        // whatever that side, and the thigh turns by about the least rotation that points it.
+        let (root, end) = (DVec3::ZERO, DVec3::new(0.0, -2.0, 0.0));
+        let target = DVec3::new(0.0, -1.8, 0.0);
+        for step in 0..=8 {
+            let angle = std::f64::consts::PI * step as f64 / 8.0;
+            let side = DVec3::new(angle.cos(), 0.0, angle.sin());
+            let mid = DVec3::new(0.0, -1.0, 0.0) + 0.003 * side;
+            let s = solve_two_bone_with(root, mid, end, target, BendHint::Hinge(DVec3::NEG_X));
+            assert!(s.reached);
+            let knee = DVec3::new(s.mid.x, 0.0, s.mid.z).normalize();
+            assert!(knee.dot(DVec3::Z) > 1.0 - 1e-3, "side {angle}: knee towards {knee}");
+            let least = (mid - root).angle_between(s.mid - root);
+            let turned = s.upper.angle_between(DQuat::IDENTITY);
+            assert!(turned <= least + 0.01, "side {angle}: thigh turned {turned}, least {least}");
+        }
+        // With a pole instead, the knee follows the chain's own side.
+        let mid = DVec3::new(0.003, -1.0, 0.0);
+        let s = solve_two_bone(root, mid, end, target, DVec3::Z);
+        assert!(s.mid.x > s.mid.z.abs(), "{}", s.mid);
+    }
+
+    #[test]
+    fn a_chain_about_as_bent_as_the_solve_leaves_it_keeps_its_own_side_against_a_hinge() {
+        // Bent forward in the yz plane, and solved to a slightly nearer target: its own side
+        // and plane, as with a pole, though the hinge given would bend it forward and to the
+        // side (towards (0.5, 0, 1)).
+        let root = DVec3::new(0.0, 90.0, 0.0);
+        let mid = DVec3::new(0.0, 50.0, 10.0);
+        let end = DVec3::new(0.0, 10.0, 0.0);
+        let target = DVec3::new(0.0, 12.0, 1.0);
+        let own = solve_two_bone(root, mid, end, target, DVec3::Z);
+        let hinge = BendHint::Hinge(DVec3::new(-1.0, 0.0, 0.5));
+        let hinged = solve_two_bone_with(root, mid, end, target, hinge);
+        assert_close(hinged.mid, own.mid, 1e-9);
+        assert!(hinged.upper.angle_between(own.upper) < 1e-6);
     }
 
     #[test]

@@ -656,3 +656,30 @@ fn a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows() {
         }
     }
 }
+
+/// formats/A_test.bvh's first 11 s (40 fps) at 2x, content: a standing leg all but straight
+/// (its knee 0.002 of the thigh off the hip-ankle line) whose knee side swings round as it
+/// passes straight, pinned where the pin bends it further (0.047). *Measured here* before the
+/// pins bent legs about the knee's hinge: the pinned knee swung round with that side, turning
+/// 0.14 rad in one frame, 5.4 times its largest in the input. Now no joint but the root turns
+/// in one frame more than the evening of pops allows (2.8 times its largest here).
+#[test]
+fn a_pinned_leg_that_passes_straight_bends_about_its_knee() {
+    use mosum_synth::cleanup::measure::{EVEN_TURN_MARGIN, largest_turns, turn};
+    let test = "a_pinned_leg_that_passes_straight_bends_about_its_knee";
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
+    let whole = load(&path);
+    let frames = (11.0 * whole.fps()).round() as usize;
+    let motion = whole.select_frames(&(0..frames.min(whole.num_frames())).collect::<Vec<_>>());
+    let (working, _) = mosum_synth::reference::without_reference_pose(&motion).expect("a T-pose");
+    let largest = largest_turns(&working);
+    let result = content_at_2x(&motion).motion;
+    let floor = motion.frame_time_secs();
+    for (joint, &largest) in largest.iter().enumerate().skip(1) {
+        let allowed = (EVEN_TURN_MARGIN * largest).max(floor) * (1.0 + 1e-6);
+        for frame in 2..result.num_frames() {
+            let turned = turn(&result, frame, joint);
+            assert!(turned <= allowed, "frame {frame} joint {joint}: {turned} against {allowed}");
+        }
+    }
+}

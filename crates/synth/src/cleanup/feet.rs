@@ -36,7 +36,7 @@
 //! ([`EndOrientation::World`]), so the toe does not turn with the shin.
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
-use mosum_motion::ik::apply_two_bone_ik_with_pose;
+use mosum_motion::ik::{BendHint, apply_two_bone_ik_with_pose};
 use mosum_motion::kinematics::pose;
 use mosum_motion::{DQuat, DVec3, EndOrientation, Motion, Pose, Skeleton, TwoBoneChain};
 
@@ -398,6 +398,7 @@ pub(crate) fn pin(
         leg_pins.push((ankle, toe));
     }
     let tiny = 1e-9 * body.body_height;
+    let hinges: Vec<Option<Hinge>> = legs.iter().map(|leg| Hinge::of(motion, &leg.chain)).collect();
     let mut last_bend = vec![DVec3::ZERO; legs.len()];
     for frame in 0..motion.num_frames() {
         if !leg_pins.iter().any(|(a, t)| {
@@ -406,8 +407,8 @@ pub(crate) fn pin(
             continue;
         }
         let world = pose(motion, frame);
-        for ((leg, (ankle_pins, toe_pins)), last_bend) in
-            legs.iter().zip(&leg_pins).zip(&mut last_bend)
+        for (((leg, (ankle_pins, toe_pins)), last_bend), hinge) in
+            legs.iter().zip(&leg_pins).zip(&mut last_bend).zip(&hinges)
         {
             let joint = leg.chain.joints()[2];
             let a = world.positions[joint];
@@ -447,6 +448,10 @@ pub(crate) fn pin(
             if let Some(current) = bend(&world, &leg.chain) {
                 *last_bend = current;
             }
+            let hint = match hinge {
+                Some(hinge) => BendHint::Hinge(hinge.axis(&world, &leg.chain)),
+                None => BendHint::Pole(*last_bend),
+            };
             // The legs' chains are disjoint subtrees, so one pose serves all of them.
             let solution = apply_two_bone_ik_with_pose(
                 motion,
@@ -454,7 +459,7 @@ pub(crate) fn pin(
                 &world,
                 &leg.chain,
                 goal,
-                *last_bend,
+                hint,
                 EndOrientation::World(rotation),
             );
             if (solution.end - goal).length() > 1e-4 * body.body_height {
@@ -463,6 +468,75 @@ pub(crate) fn pin(
         }
     }
     outcome
+}
+
+/// Least turn of a knee, radians, for a frame to count towards its [`Hinge`].
+const HINGE_MIN_TURN: f64 = 0.3;
+/// Fewest frames bent that far for a [`Hinge`].
+const HINGE_MIN_FRAMES: usize = 10;
+/// How closely the turn axes of those frames must agree (the length of their mean, 1 when all
+/// are one axis) for a [`Hinge`].
+const HINGE_AGREEMENT: f64 = 0.9;
+/// At most this many frames, spread over the clip, are read for a [`Hinge`].
+const HINGE_SAMPLES: usize = 512;
+
+/// A leg's knee hinge: the axis its mid joint turns about, in its upper joint's frame (the
+/// mean of the knee's local turn axes over the frames it is well bent), signed so that the knee
+/// bends towards `axis x (ankle - hip)`. The
+/// pins bend a leg about it ([`BendHint::Hinge`]): where the leg is nearly straight, the side
+/// its knee sits on, and the plane it bends in, are noise that swings round as it passes
+/// straight, and a pin that bends the leg further turned the knee with them.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Hinge {
+    /// Unit axis in the upper joint's frame, signed.
+    pub(crate) local: DVec3,
+}
+
+impl Hinge {
+    /// The hinge of `chain` in `motion`; `None` when the mid joint is not the upper joint's
+    /// child, bends too seldom, or not about one axis.
+    pub(crate) fn of(motion: &Motion, chain: &TwoBoneChain) -> Option<Hinge> {
+        let [upper, mid, _] = chain.joints();
+        if motion.skeleton().parent(mid) != Some(upper) {
+            return None;
+        }
+        let n = motion.num_frames();
+        let step = n.div_ceil(HINGE_SAMPLES).max(1);
+        let mut axes = Vec::new();
+        for frame in (0..n).step_by(step) {
+            let turn = motion.rotation(frame, mid);
+            let turn = if turn.w < 0.0 { -turn } else { turn };
+            let (axis, angle) = turn.to_axis_angle();
+            if angle > HINGE_MIN_TURN && axis.is_finite() {
+                axes.push((frame, axis));
+            }
+        }
+        if axes.len() < HINGE_MIN_FRAMES {
+            return None;
+        }
+        let first = axes[0].1;
+        let sum: DVec3 = axes.iter().map(|&(_, a)| if a.dot(first) < 0.0 { -a } else { a }).sum();
+        if sum.length() < HINGE_AGREEMENT * axes.len() as f64 {
+            return None;
+        }
+        let local = sum.normalize();
+        // The sign: the side the knee sits on in those frames.
+        let mut side = 0.0;
+        for &(frame, _) in &axes {
+            let world = pose(motion, frame);
+            let (root, knee, foot) =
+                (world.positions[upper], world.positions[mid], world.positions[chain.joints()[2]]);
+            let Some(line) = (foot - root).try_normalize() else { continue };
+            let offset = (knee - root) - line * line.dot(knee - root);
+            side += (world.rotations[upper] * local).cross(line).dot(offset);
+        }
+        (side != 0.0).then(|| Hinge { local: if side > 0.0 { local } else { -local } })
+    }
+
+    /// The hinge's world axis in the pose `world`.
+    fn axis(&self, world: &Pose, chain: &TwoBoneChain) -> DVec3 {
+        world.rotations[chain.joints()[0]] * self.local
+    }
 }
 
 /// The direction in which the chain's mid joint sits off the line from its root to its end
@@ -531,7 +605,7 @@ pub(crate) fn keep_above_floor(
                 .fold(0.0, f64::max);
             if lift > tiny {
                 let joint = leg.chain.joints()[2];
-                let pole = bend(&world, &leg.chain).unwrap_or(DVec3::ZERO);
+                let pole = BendHint::Pole(bend(&world, &leg.chain).unwrap_or(DVec3::ZERO));
                 let goal = world.positions[joint] + up * lift;
                 let keep = EndOrientation::KeepWorld;
                 apply_two_bone_ik_with_pose(motion, frame, &world, &leg.chain, goal, pole, keep);

@@ -674,3 +674,41 @@ fn an_in_place_expansion_that_travels_turns_round_when_asked() {
     let jump = turned.largest_jump_after;
     assert!(jump <= turned.largest_jump_before.max(source.stats.largest_jump) + 1e-9);
 }
+
+/// A knee that turns about its thigh's x axis (bending forward: a positive turn swings the
+/// shin back) has that hinge, signed so that it bends towards `axis x (ankle - hip)`; one that
+/// turns about changing axes has none.
+#[test]
+fn a_knee_that_turns_about_one_axis_has_that_hinge() {
+    let skeleton = Arc::new(
+        Skeleton::new(vec![
+            joint("Hips", None, DVec3::ZERO),
+            joint("UpLeg", Some(0), DVec3::new(10.0, -5.0, 0.0)),
+            joint("Leg", Some(1), DVec3::new(0.0, -40.0, 0.0)),
+            joint("Foot", Some(2), DVec3::new(0.0, -40.0, 0.0)),
+        ])
+        .unwrap(),
+    );
+    let chain = mosum_motion::TwoBoneChain::new(&skeleton, 1, 2, 3).unwrap();
+    let clip = |axis: &dyn Fn(usize) -> DVec3| {
+        let frames = 60;
+        let mut rotations = Vec::new();
+        for f in 0..frames {
+            let bend = 0.3 + 0.9 * (f as f64 * 0.2).sin().abs();
+            let hip = DQuat::from_rotation_y(0.4 * (f as f64 * 0.1).sin())
+                * DQuat::from_rotation_x(-0.5 * bend);
+            rotations.extend([
+                DQuat::IDENTITY,
+                hip,
+                DQuat::from_axis_angle(axis(f), bend),
+                DQuat::IDENTITY,
+            ]);
+        }
+        let translations = vec![DVec3::new(0.0, 90.0, 0.0); frames];
+        Motion::new(skeleton.clone(), 1.0 / 30.0, rotations, translations).unwrap()
+    };
+    let hinge = feet::Hinge::of(&clip(&|_| DVec3::X), &chain).expect("a hinge");
+    assert!(hinge.local.dot(DVec3::NEG_X) > 1.0 - 1e-9, "{}", hinge.local);
+    let wobbly = |f: usize| if f % 2 == 0 { DVec3::X } else { DVec3::Z };
+    assert!(feet::Hinge::of(&clip(&wobbly), &chain).is_none());
+}
