@@ -639,19 +639,24 @@ fn an_expansion_replays_once_more_for_the_replays_to_take_the_slack() {
 /// allows (`EVEN_TURN_MARGIN` times its largest in the input; 2.7 times at most here).
 #[test]
 fn a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows() {
-    use mosum_synth::cleanup::measure::{EVEN_TURN_MARGIN, largest_turns, turn};
     let test = "a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows";
     let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_12_01_walk.bvh") else { return };
     let motion = load(&path);
-    let (working, _) = mosum_synth::reference::without_reference_pose(&motion).expect("a T-pose");
+    assert_turns_within_the_evening_margin(&motion, &content_at_2x(&motion).motion);
+}
+
+/// No joint of `result` but the root (which the clean-up turns on purpose) turns in one frame,
+/// after the one-frame lead-in of `motion` (a clip that starts with a T-pose frame), more than
+/// `EVEN_TURN_MARGIN` times its largest turn in `motion` without the lead-in.
+fn assert_turns_within_the_evening_margin(motion: &Motion, result: &Motion) {
+    use mosum_synth::cleanup::measure::{EVEN_TURN_MARGIN, largest_turns, turn};
+    let (working, _) = mosum_synth::reference::without_reference_pose(motion).expect("a T-pose");
     let largest = largest_turns(&working);
-    let result = content_at_2x(&motion).motion;
     let floor = motion.frame_time_secs();
-    // After the lead-in (the T-pose frame) the result keeps or leaves out.
     for (joint, &largest) in largest.iter().enumerate().skip(1) {
         let allowed = (EVEN_TURN_MARGIN * largest).max(floor) * (1.0 + 1e-6);
         for frame in 2..result.num_frames() {
-            let turned = turn(&result, frame, joint);
+            let turned = turn(result, frame, joint);
             assert!(turned <= allowed, "frame {frame} joint {joint}: {turned} against {allowed}");
         }
     }
@@ -665,21 +670,10 @@ fn a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows() {
 /// in one frame more than the evening of pops allows (2.8 times its largest here).
 #[test]
 fn a_pinned_leg_that_passes_straight_bends_about_its_knee() {
-    use mosum_synth::cleanup::measure::{EVEN_TURN_MARGIN, largest_turns, turn};
     let test = "a_pinned_leg_that_passes_straight_bends_about_its_knee";
     let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
     let whole = load(&path);
     let frames = (11.0 * whole.fps()).round() as usize;
     let motion = whole.select_frames(&(0..frames.min(whole.num_frames())).collect::<Vec<_>>());
-    let (working, _) = mosum_synth::reference::without_reference_pose(&motion).expect("a T-pose");
-    let largest = largest_turns(&working);
-    let result = content_at_2x(&motion).motion;
-    let floor = motion.frame_time_secs();
-    for (joint, &largest) in largest.iter().enumerate().skip(1) {
-        let allowed = (EVEN_TURN_MARGIN * largest).max(floor) * (1.0 + 1e-6);
-        for frame in 2..result.num_frames() {
-            let turned = turn(&result, frame, joint);
-            assert!(turned <= allowed, "frame {frame} joint {joint}: {turned} against {allowed}");
-        }
-    }
+    assert_turns_within_the_evening_margin(&motion, &content_at_2x(&motion).motion);
 }
