@@ -591,6 +591,7 @@ pub(crate) fn keep_above_floor(
     let up = body.up.unit();
     let tiny = 1e-9 * body.body_height;
     let n = motion.num_frames();
+    let hinges: Vec<Option<Hinge>> = legs.iter().map(|leg| Hinge::of(motion, &leg.chain)).collect();
     let mut deficits = vec![0.0f64; n];
     for (frame, deficit) in deficits.iter_mut().enumerate() {
         let mut world = pose(motion, frame);
@@ -598,14 +599,17 @@ pub(crate) fn keep_above_floor(
             floors[foot] - body.height(world.positions[feet.joints[foot].joint])
         };
         let mut changed = false;
-        for leg in legs {
+        for (leg, hinge) in legs.iter().zip(&hinges) {
             let lift = std::iter::once(leg.ankle)
                 .chain(leg.toe)
                 .map(|foot| below(&world, foot))
                 .fold(0.0, f64::max);
             if lift > tiny {
                 let joint = leg.chain.joints()[2];
-                let pole = BendHint::Pole(bend(&world, &leg.chain).unwrap_or(DVec3::ZERO));
+                let pole = match hinge {
+                    Some(hinge) => BendHint::Hinge(hinge.axis(&world, &leg.chain)),
+                    None => BendHint::Pole(bend(&world, &leg.chain).unwrap_or(DVec3::ZERO)),
+                };
                 let goal = world.positions[joint] + up * lift;
                 let keep = EndOrientation::KeepWorld;
                 apply_two_bone_ik_with_pose(motion, frame, &world, &leg.chain, goal, pole, keep);
