@@ -330,7 +330,8 @@ fn turn_words(physical: &serde_json::Value, own: &serde_json::Value) -> Option<S
         let turn = &m["fastest_turn"];
         let ratio = turn["ratio"].as_f64()?;
         let joint = turn["joint"].as_str().unwrap_or("?");
-        Some((ratio, format!("{ratio:.2}x ({joint})")))
+        let at = turn["at_secs"].as_f64().map_or_else(String::new, |at| format!(" at {at:.2} s"));
+        Some((ratio, format!("{ratio:.2}x ({joint}{at})")))
     };
     let (at_30, at_own) = (words(physical)?, words(own)?);
     (at_30.0 > TURN_LISTED || at_own.0 > TURN_LISTED)

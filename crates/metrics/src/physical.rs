@@ -11,7 +11,7 @@ use mosum_motion::Motion;
 use mosum_synth::cleanup::JointPositions;
 use mosum_synth::cleanup::measure::{
     foot_sliding, largest_jump, largest_jump_from, largest_turns_from, max_distance,
-    mean_joint_speed, mean_joint_speed_from, mean_point, root_path, turn_floor,
+    mean_joint_speed, mean_joint_speed_from, mean_point, root_path, turn, turn_floor,
 };
 use mosum_synth::reference::lead_in;
 use serde::{Deserialize, Serialize};
@@ -65,6 +65,9 @@ pub struct FastestTurn {
     pub result: Option<f64>,
     /// `result / max(source, floor)`.
     pub ratio: Option<f64>,
+    /// Where the result turns it that far: the time of the step's second frame, seconds.
+    #[serde(default)]
+    pub at_secs: Option<f64>,
 }
 
 impl FastestTurn {
@@ -83,11 +86,15 @@ impl FastestTurn {
         let Some((joint, ratio)) = fastest else {
             return FastestTurn::default();
         };
+        let at = (first_result + 1..result.num_frames())
+            .find(|&f| turn(result, f, joint) >= after[joint])
+            .map(|f| f as f64 * result.frame_time_secs());
         FastestTurn {
             joint: Some(source.skeleton().joint(joint).name.clone()),
             source: Some(before[joint]),
             result: Some(after[joint]),
             ratio: Some(ratio),
+            at_secs: at,
         }
     }
 }

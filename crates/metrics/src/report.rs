@@ -179,7 +179,8 @@ impl Evaluation {
         };
         let turned = |t: &FastestTurn| match (&t.joint, t.result, t.source, t.ratio) {
             (Some(joint), Some(result), Some(source), Some(ratio)) => {
-                format!("{result:.4} (source {source:.4}, {ratio:.2}x, {joint})")
+                let at = t.at_secs.map_or_else(String::new, |at| format!(" at {at:.2} s"));
+                format!("{result:.4} (source {source:.4}, {ratio:.2}x, {joint}{at})")
             }
             _ => "n/a".into(),
         };

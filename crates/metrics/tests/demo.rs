@@ -292,6 +292,8 @@ fn a_limb_twisted_in_one_frame_shows_in_the_fastest_turn_and_not_in_the_jump() {
     let name = skeleton.joint(joint).name.as_str();
     assert_eq!(turn.joint.as_deref(), Some(name), "{turn:?}");
     assert!(ratio(turn.ratio) > 2.0, "{turn:?}");
+    // The step into the twisted frame, at 30 fps.
+    assert!((turn.at_secs.expect("where") - 600.0 / 30.0).abs() < 1e-9, "{turn:?}");
     assert!((ratio(e.physical.largest_jump.ratio) - 1.0).abs() < 1e-6, "no joint moved");
     let table = e.table();
     let line = table.lines().find(|l| l.contains("fastest joint turn")).expect("a turn row");
