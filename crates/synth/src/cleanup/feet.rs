@@ -34,6 +34,12 @@
 //! joints stand still, a heel that lifts pivots about the planted toe, and
 //! outside contacts nothing changes. The foot's world rotation is passed to the IK
 //! ([`EndOrientation::World`]), so the toe does not turn with the shin.
+//!
+//! # Knees
+//! A leg whose knee turns about one axis in its thigh's frame ([`Hinge`], read off the clip)
+//! bends about that hinge where it is much straighter than the pin leaves it
+//! ([`BendHint::Hinge`]), and keeps its own bend side and plane where it is about as bent;
+//! other legs keep their own side, or the one they last had while straight.
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
 use mosum_motion::ik::{BendHint, apply_two_bone_ik_with_pose};
@@ -143,7 +149,8 @@ fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
 /// those where they are and pins its other frames to where the foot is at the kept frame of
 /// the run before them, or after them where none is before; between two, the foot moves from
 /// the one place to the other about the middle, no faster than `largest_step` (the source's
-/// largest frame step, file units) and over at most `ease_frames`. Any other run is pinned to
+/// largest frame step, file units) where 2 to `ease_frames + 1` frames allow. Any other run is
+/// pinned to
 /// its mean position. The ease into and out of a run lasts `ease_frames`, longer for a
 /// correction that would otherwise step further than [`PIN_STEP_SHARE`] of `largest_step` in
 /// one frame.
@@ -482,10 +489,10 @@ const HINGE_SAMPLES: usize = 512;
 
 /// A leg's knee hinge: the axis its mid joint turns about, in its upper joint's frame (the
 /// mean of the knee's local turn axes over the frames it is well bent), signed so that the knee
-/// bends towards `axis x (ankle - hip)`. The
-/// pins bend a leg about it ([`BendHint::Hinge`]): where the leg is nearly straight, the side
-/// its knee sits on, and the plane it bends in, are noise that swings round as it passes
-/// straight, and a pin that bends the leg further turned the knee with them.
+/// bends towards `axis x (ankle - hip)`. The pins bend a leg about it ([`BendHint::Hinge`]):
+/// where the leg is nearly straight, the side its knee sits on, and the plane it bends in, are
+/// noise that swings round as it passes straight, and a pin that bends the leg further turned
+/// the knee with them.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Hinge {
     /// Unit axis in the upper joint's frame, signed.
