@@ -99,22 +99,23 @@ fn retime_region(motion: &mut Motion, snapshot: &Motion, steps: &[f64], start: u
     }
 }
 
-/// Steps into each frame as shares of their limits: the largest of the joints' largest move
-/// over `joint_limit`, the End Sites' largest move over `site_limit` (file units) and, with
-/// `turns` (per joint allowances, radians, and the motion before the edits being evened), each
-/// joint's turn over its allowance raised to its turn before the edits; shape (num_frames,), 0
-/// for frame 0.
+/// Steps into each frame as shares of their limits, as (all, the points' alone): the points'
+/// share is the larger of the joints' largest move over `joint_limit` and the End Sites'
+/// largest move over `site_limit` (file units); all of them also has, with `turns` (per joint
+/// allowances, radians, and the motion before the edits being evened), each joint's turn over
+/// its allowance raised to its turn before the edits. Shapes (num_frames,), 0 for frame 0.
 fn relative_steps(
     motion: &Motion,
     sites: &[usize],
     joint_limit: f64,
     site_limit: f64,
     turns: Option<(&[f64], &Motion)>,
-) -> Vec<f64> {
+) -> (Vec<f64>, Vec<f64>) {
     let joints = motion.num_joints();
     let points = JointPositions::compute_with_end_sites(motion, sites);
     let mut out = vec![0.0; points.num_frames()];
-    for (frame, step) in out.iter_mut().enumerate().skip(1) {
+    let mut moves = vec![0.0; points.num_frames()];
+    for (frame, (step, point_step)) in out.iter_mut().zip(&mut moves).enumerate().skip(1) {
         let moves = points.frame(frame - 1).iter().zip(points.frame(frame));
         let moved = moves
             .enumerate()
@@ -128,9 +129,10 @@ fn relative_steps(
             };
             allowance.iter().enumerate().map(share).fold(0.0, f64::max)
         });
+        *point_step = moved;
         *step = moved.max(turned);
     }
-    out
+    (out, moves)
 }
 
 /// Evens out every frame step of `motion` where a joint moves further than `joint_limit` or an
@@ -165,12 +167,12 @@ pub(crate) fn even_out_jumps(
         .filter(|(allowed, before)| !allowed.is_empty() && before.num_frames() == n)
         .map(|(allowed, before)| (allowed.as_slice(), *before));
     for _ in 0..PASSES {
-        let steps = relative_steps(motion, &sites, joint_limit, site_limit, turns);
-        // The points' steps alone, where turns are watched too: a region evened for a turn that
-        // stays too fast would only spread that turn onto the points' steps (*measured here*:
-        // a demo expansion turned round in place then had 172 frames faded back by the guard,
-        // sliding 1.08x its source instead of 0.18x).
-        let moves = turns.map(|_| relative_steps(motion, &sites, joint_limit, site_limit, None));
+        // With the points' steps alone, where turns are watched too: a region evened for a turn
+        // that stays too fast would only spread that turn onto the points' steps (*measured
+        // here*: a demo expansion turned round in place then had 172 frames faded back by the
+        // guard, sliding 1.08x its source instead of 0.18x).
+        let (steps, moves) = relative_steps(motion, &sites, joint_limit, site_limit, turns);
+        let moves = turns.map(|_| moves);
         let snapshot = motion.clone();
         let mut any = false;
         let mut next_free = 1;
