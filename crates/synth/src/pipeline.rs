@@ -343,29 +343,26 @@ fn with_reference_pose(mut retimed: Retimed, motion: &Motion, lead: &reference::
                 lead.working_rotation(motion, frame, 0),
                 lead.working_translation(motion, frame, 0),
             );
-            // A root the method left where the working clip has it gets the input's exactly
-            // (the frame is then a copy of the input's, below); else the method's placement.
-            if out.rotation(frame, 0) == rotation && out.translation(frame, 0) == translation {
-                out.set_rotation(frame, 0, motion.rotation(frame, 0));
-                out.set_translation(frame, 0, motion.translation(frame, 0));
+            // A root the method left where the working clip has it: the input's frame exactly
+            // (a frame-level method's first frames), marked as its copy.
+            let exact =
+                out.rotation(frame, 0) == rotation && out.translation(frame, 0) == translation;
+            if exact {
+                out.overwrite_frames(frame, &motion.select_frames(&[frame]));
             } else {
                 let turn = out.rotation(frame, 0) * rotation.inverse();
                 out.set_rotation(frame, 0, turn * motion.rotation(frame, 0));
                 let offset = motion.translation(frame, 0) - translation;
                 out.set_translation(frame, 0, out.translation(frame, 0) + turn * offset);
+                for joint in 1..motion.num_joints() {
+                    out.set_rotation(frame, joint, motion.rotation(frame, joint));
+                }
+                for &joint in motion.translated_joints().iter().skip(1) {
+                    out.set_translation(frame, joint, motion.translation(frame, joint));
+                }
             }
-            for joint in 1..motion.num_joints() {
-                out.set_rotation(frame, joint, motion.rotation(frame, joint));
-            }
-            for &joint in motion.translated_joints().iter().skip(1) {
-                out.set_translation(frame, joint, motion.translation(frame, joint));
-            }
-            let copy = (0..motion.num_joints()).all(|j| {
-                out.rotation(frame, j) == motion.rotation(frame, j)
-                    && out.translation(frame, j) == motion.translation(frame, j)
-            });
             if let Some(slot) = retimed.copies.get_mut(frame) {
-                *slot = copy.then_some(frame);
+                *slot = exact.then_some(frame);
             }
         }
     }
