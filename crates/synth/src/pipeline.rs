@@ -15,6 +15,7 @@ use mosum_features::{
 };
 use mosum_motion::resample::resample_to_frame_time;
 use mosum_motion::{Motion, MotionError, world_positions};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::{
@@ -1003,6 +1004,9 @@ fn keep_chosen(
     (kept, finished)
 }
 
+/// A candidate of a speed check: its measures, what was synthesized and its finished output.
+type Made = (speed_check::Candidate, Synthesized, Finished);
+
 /// The content method's check of the finished result's speed: the plan's estimate counts
 /// the source frames it plays, not what the seam polish and the clean-up take out (seconds
 /// 11-22 of formats/A_test at 2x: planned 1.02, polished and cleaned up 0.83). When `first`
@@ -1035,23 +1039,28 @@ fn content_checked(
     let mut candidates = vec![meter.measure("as configured", &finished.output, &finished.cleanup)];
     let mut results = vec![(first, finished)];
     if !speed_check::within(&candidates[0], tolerance) {
-        let (motion, contacts) = rendered_plan(post.internal, post.features, &report.plan)?;
-        let mut rendered = Synthesized::of_plan(motion, contacts, &report.plan, None);
-        rendered.content = Some(ContentReport { polish: None, ..report.clone() });
-        let finished = post.finish(&rendered, None)?;
-        let name = speed_check::CONTENT_RENDERED_NAME;
-        candidates.push(meter.measure(name, &finished.output, &finished.cleanup));
-        results.push((rendered, finished));
-        // The others stage by stage, the least given up first, until one plays within the goal.
+        // The plan rendered in pose space, then the others stage by stage, the least given up
+        // first, until one plays within the goal. Each is made and measured on its own, so
+        // they are finished a few at a time in parallel (as many as the thread pool has
+        // threads) and taken in this order: the candidates, and the one kept, are those of a
+        // one-at-a-time run; only the rest of a batch past the goal is made for nothing.
         let mut others = others;
         others.sort_by_key(|o| o.stage);
-        let mut stage = None;
-        for other in others {
-            let reached = candidates.iter().any(|c| speed_check::within(c, tolerance));
-            if reached && stage != Some(other.stage) {
-                break;
-            }
-            stage = Some(other.stage);
+        let jobs: Vec<Option<&OtherPlan>> =
+            std::iter::once(None).chain(others.iter().map(Some)).collect();
+        let make = |job: &Option<&OtherPlan>| -> Result<Made, RetimeError> {
+            let Some(other) = job else {
+                let (motion, contacts) = rendered_plan(post.internal, post.features, &report.plan)?;
+                let mut rendered = Synthesized::of_plan(motion, contacts, &report.plan, None);
+                rendered.content = Some(ContentReport { polish: None, ..report.clone() });
+                let finished = post.finish(&rendered, None)?;
+                let name = speed_check::CONTENT_RENDERED_NAME;
+                return Ok((
+                    meter.measure(name, &finished.output, &finished.cleanup),
+                    rendered,
+                    finished,
+                ));
+            };
             let mut polished =
                 polished(post.features, &other.plan, &other.protected, &content_config.polish)?;
             let mut relaxed = report.relaxed.clone();
@@ -1059,10 +1068,26 @@ fn content_checked(
             let name = format!("{} ({})", speed_check::CONTENT_OVERLAP_NAME, other.relaxed);
             let polish = polished.patch_stats.clone();
             polished.content =
-                Some(ContentReport { plan: other.plan, relaxed, polish, ..report.clone() });
+                Some(ContentReport { plan: other.plan.clone(), relaxed, polish, ..report.clone() });
             let finished = post.finish(&polished, None)?;
-            candidates.push(meter.measure(&name, &finished.output, &finished.cleanup));
-            results.push((polished, finished));
+            Ok((meter.measure(&name, &finished.output, &finished.cleanup), polished, finished))
+        };
+        let batch = rayon::current_num_threads().max(1);
+        let mut stage = None;
+        'batches: for chunk in jobs.chunks(batch) {
+            let made: Vec<Result<Made, RetimeError>> = chunk.par_iter().map(make).collect();
+            for (job, made) in chunk.iter().zip(made) {
+                if let Some(other) = job {
+                    let reached = candidates.iter().any(|c| speed_check::within(c, tolerance));
+                    if reached && stage != Some(other.stage) {
+                        break 'batches;
+                    }
+                    stage = Some(other.stage);
+                }
+                let (candidate, synthesized, finished) = made?;
+                candidates.push(candidate);
+                results.push((synthesized, finished));
+            }
         }
         watch.lap("speed check");
     }

@@ -494,6 +494,26 @@ fn an_expansion_without_common_loops_loops_into_the_window_edges_and_plays_each_
     assert_windows_whole(&motion, &content);
 }
 
+/// The content method's speed check finishes its candidates a few at a time in parallel and
+/// takes them in order: the pirouette at 2x (three candidates, the kept one a plan looping
+/// into the windows' edges) gives the same motion and the same check on one thread as on
+/// three, where the batch also makes a candidate past the goal and drops it.
+#[test]
+fn the_content_speed_check_gives_the_same_result_on_any_number_of_threads() {
+    let test = "the_content_speed_check_gives_the_same_result_on_any_number_of_threads";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/pirouette.bvh") else { return };
+    let motion = load(&path);
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| content_at_2x(&motion))
+    };
+    let (one, three) = (on(1), on(3));
+    let check = one.speed_check.as_ref().expect("the content result's speed was measured");
+    assert!(check.candidates.len() >= 3 && check.chosen >= 2, "{check:?}");
+    assert_eq!(one.speed_check, three.speed_check);
+    assert!(one.motion == three.motion, "the motions differ");
+}
+
 /// formats/test_freebvh (69 frames at 30 fps, a walk out and back) at 2x: its loops, in the
 /// common material and into the windows' edges, are of 30, 32 and 39 frames, and no number of
 /// replays of any lands on the 138 frames within the 5% slack (measured here), so the clip went
