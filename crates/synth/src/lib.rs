@@ -17,6 +17,7 @@ pub mod cleanup;
 pub mod content;
 mod detail;
 mod ends;
+mod in_order;
 pub mod matrix;
 pub mod patch;
 pub mod pipeline;

@@ -6,6 +6,7 @@
 //! about [`SYNTHESIS_FPS`] (inputs above [`MAX_NATIVE_FPS`] are resampled first), decodes, and is
 //! resampled back to exactly the requested number of frames at the input's own frame time.
 
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use mosum_analysis::{AnalysisError, Codebook};
@@ -15,7 +16,6 @@ use mosum_features::{
 };
 use mosum_motion::resample::resample_to_frame_time;
 use mosum_motion::{Motion, MotionError, world_positions};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::{
@@ -27,6 +27,7 @@ use crate::content::{
 };
 use crate::detail;
 use crate::ends;
+use crate::in_order::take_in_order;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchError, PatchStats};
 use crate::plan::{self, CostTables, PlanConfig, PlanError, PlanInput};
@@ -1007,6 +1008,9 @@ fn keep_chosen(
 /// A candidate of a speed check: its measures, what was synthesized and its finished output.
 type Made = (speed_check::Candidate, Synthesized, Finished);
 
+/// The content speed check's candidates so far, their results and the stage of the last.
+type Taken = (Vec<speed_check::Candidate>, Vec<(Synthesized, Finished)>, Option<usize>);
+
 /// The content method's check of the finished result's speed: the plan's estimate counts
 /// the source frames it plays, not what the seam polish and the clean-up take out (seconds
 /// 11-22 of formats/A_test at 2x: planned 1.02, polished and cleaned up 0.83). When `first`
@@ -1040,10 +1044,8 @@ fn content_checked(
     let mut results = vec![(first, finished)];
     if !speed_check::within(&candidates[0], tolerance) {
         // The plan rendered in pose space, then the others stage by stage, the least given up
-        // first, until one plays within the goal. Each is made and measured on its own, so
-        // they are finished a few at a time in parallel (as many as the thread pool has
-        // threads) and taken in this order: the candidates, and the one kept, are those of a
-        // one-at-a-time run; only the rest of a batch past the goal is made for nothing.
+        // first, until one plays within the goal; each is finished on its own, a few at a time
+        // (`take_in_order`).
         let mut others = others;
         others.sort_by_key(|o| o.stage);
         let jobs: Vec<Option<&OtherPlan>> =
@@ -1072,23 +1074,24 @@ fn content_checked(
             let finished = post.finish(&polished, None)?;
             Ok((meter.measure(&name, &finished.output, &finished.cleanup), polished, finished))
         };
-        let batch = rayon::current_num_threads().max(1);
-        let mut stage = None;
-        'batches: for chunk in jobs.chunks(batch) {
-            let made: Vec<Result<Made, RetimeError>> = chunk.par_iter().map(make).collect();
-            for (job, made) in chunk.iter().zip(made) {
-                if let Some(other) = job {
-                    let reached = candidates.iter().any(|c| speed_check::within(c, tolerance));
-                    if reached && stage != Some(other.stage) {
-                        break 'batches;
-                    }
-                    stage = Some(other.stage);
-                }
-                let (candidate, synthesized, finished) = made?;
-                candidates.push(candidate);
-                results.push((synthesized, finished));
+        // Another stage only while no candidate plays within the goal.
+        let wanted = |(candidates, _, stage): &Taken, job: &Option<&OtherPlan>| {
+            job.is_none_or(|other| {
+                *stage == Some(other.stage)
+                    || !candidates.iter().any(|c| speed_check::within(c, tolerance))
+            })
+        };
+        let mut taken: Taken = (candidates, results, None);
+        take_in_order(&jobs, &mut taken, wanted, make, |taken, job, made| {
+            let (candidate, synthesized, finished) = made?;
+            taken.0.push(candidate);
+            taken.1.push((synthesized, finished));
+            if let Some(other) = job {
+                taken.2 = Some(other.stage);
             }
-        }
+            Ok::<_, RetimeError>(ControlFlow::Continue(()))
+        })?;
+        (candidates, results, _) = taken;
         watch.lap("speed check");
     }
     Ok(keep_chosen(candidates, results))

@@ -5,7 +5,7 @@
 //! 2007; video textures, Schodl et al. 2000) -> the plan's features polished around its seams by
 //! patch matching (GenMM, Li et al. 2023), protected frames left as they are -> decode.
 
-use std::ops::Range;
+use std::ops::{ControlFlow, Range};
 
 use mosum_analysis::{
     AnalysisConfig, Codebook, DistinctiveConfig, SegmentLabel, SourceWindow, analyze,
@@ -16,6 +16,7 @@ use mosum_motion::Motion;
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::measure::{JointPositions, mean_joint_speed};
+use crate::in_order::take_in_order;
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchStats, SearchMode};
 use crate::pipeline::{Progress, RetimeError, SPEED_PLAN_MAX_CELLS};
@@ -172,6 +173,9 @@ const LARGE_PLAN_CELLS: usize = 4_000_000;
 /// first plan's (see [`SPEED_RANK_MARGIN`]), distinctive windows played whole, then kept frames
 /// of the top tier, then of the second.
 type PlanRank = (bool, usize, (usize, usize));
+
+/// The best plan of the attempts so far: the plan, its protection, its rank and its settings.
+type Best<'a> = (Plan, Vec<ScoredRange>, PlanRank, &'a PlanConfig);
 
 /// A plan whose played speed (mean joint speed of its frames over the clip's) lies further from
 /// 1 than the first plan found by more than this ranks below every plan that does not: the
@@ -726,7 +730,7 @@ pub(crate) fn retime_content(
         protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
     };
     let unique_total = (total_in(top, f32::INFINITY), total_in(UNIQUE_PRIORITY, top));
-    let mut best: Option<(Plan, Vec<ScoredRange>, PlanRank, &PlanConfig)> = None;
+    let mut best: Option<Best> = None;
     let mut failures = Vec::new();
     // The failures up to the kept plan's own: what later attempts, which it beat, fell short
     // of does not describe the result (cmu/01_03 0-12 s at 2x listed "0 of 218 protected
@@ -748,27 +752,34 @@ pub(crate) fn retime_content(
     let filled_attempts: Vec<(&[ScoredRange], &PlanConfig)> =
         attempts.iter().zip(&filled).map(|(&(ranges, _), c)| (ranges, c)).collect();
     let phases = [attempts.as_slice(), filled_attempts.as_slice()];
-    let attempts = phases.iter().enumerate().flat_map(|(phase, list)| {
-        list.iter()
-            .enumerate()
-            .filter(|&(index, _)| !large || [0, 2, last].contains(&index))
-            .map(move |(_, attempt)| (phase, attempt))
-    });
-    for (phase, &(ranges, plan_config)) in attempts {
-        if phase > 0 && best.is_some() {
-            break;
-        }
-        match plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config) {
+    let attempts: Vec<(usize, &(&[ScoredRange], &PlanConfig))> = phases
+        .iter()
+        .enumerate()
+        .flat_map(|(phase, list)| {
+            list.iter()
+                .enumerate()
+                .filter(|&(index, _)| !large || [0, 2, last].contains(&index))
+                .map(move |(_, attempt)| (phase, attempt))
+        })
+        .collect();
+    // Each attempt is planned on its own, a few at a time (`take_in_order`), and taken in order.
+    let make = |&(_, &(ranges, plan_config)): &(usize, &(&[ScoredRange], &PlanConfig))| {
+        plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config)
+    };
+    // The attempts with `fill_loops` only while no other found a plan.
+    let wanted = |best: &Option<Best>, &(phase, _): &(usize, _)| phase == 0 || best.is_none();
+    take_in_order(&attempts, &mut best, wanted, make, |best, &(_, &(ranges, config)), planned| {
+        match planned {
             Ok(plan) => {
                 let kept = unique_kept(&plan);
                 let ranked = rank(&plan);
                 let better = best.as_ref().is_none_or(|(_, _, b, _)| ranked > *b);
                 if better {
-                    best = Some((plan, ranges.to_vec(), ranked, plan_config));
+                    *best = Some((plan, ranges.to_vec(), ranked, config));
                     given_up = failures.len();
                 }
                 if kept >= unique_total {
-                    break;
+                    return Ok(ControlFlow::Break(()));
                 }
                 failures.push(format!(
                     "{} of {} protected frames kept",
@@ -786,9 +797,10 @@ pub(crate) fn retime_content(
             ) => {
                 failures.push(error.to_string());
             }
-            Err(error) => return Err(error.into()),
+            Err(error) => return Err(RetimeError::from(error)),
         }
-    }
+        Ok(ControlFlow::Continue(()))
+    })?;
     if best.is_some() {
         failures.truncate(given_up);
     }
