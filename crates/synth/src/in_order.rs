@@ -5,21 +5,28 @@
 //! taken, and everything it leads to, depends only on the order. [`take_in_order`] makes the
 //! first job alone (the likeliest to be the last: the first plan, which usually keeps every
 //! protected frame; the rendered plan, which often plays at the source's speed), then as many
-//! at once as the thread pool has threads, each batch only when its first job is still wanted,
-//! and hands their results over in order: the outcome is that of a one-at-a-time run on any
-//! number of threads, and only the rest of a batch past the stop is made for nothing.
+//! at once as the thread pool has threads ([`pool_width`]; one at a time where the jobs' memory
+//! would add up, the plans of a long clip), each batch only when its first job is still
+//! wanted, and hands their results over in order: the outcome is that of a one-at-a-time run
+//! on any number of threads, and only the rest of a batch past the stop is made for nothing.
 
 use std::ops::ControlFlow;
 
 use rayon::prelude::*;
 
+/// How many jobs [`take_in_order`] makes at once by default: the thread pool's threads.
+pub(crate) fn pool_width() -> usize {
+    rayon::current_num_threads().max(1)
+}
+
 /// Takes `jobs` in order into `state`: each job that `wanted(state, job)` still allows is made
 /// (`make(job)`) and handed to `take(state, job, made)`, until a job is not wanted, `take`
 /// breaks or fails (its error is returned), or the jobs run out. Jobs are made the first
-/// alone, then a batch of [`rayon::current_num_threads`] at a time in parallel, a batch only
-/// when its first job is wanted; a made job past the stop is dropped.
+/// alone, then a batch of `at_once` at a time in parallel, a batch only when its first job is
+/// wanted; a made job past the stop is dropped.
 pub(crate) fn take_in_order<J, R, S, E>(
     jobs: &[J],
+    at_once: usize,
     state: &mut S,
     wanted: impl Fn(&S, &J) -> bool,
     make: impl Fn(&J) -> R + Sync,
@@ -29,7 +36,7 @@ where
     J: Sync,
     R: Send,
 {
-    let batch = rayon::current_num_threads().max(1);
+    let batch = at_once.max(1);
     let (first, rest) = jobs.split_at(jobs.len().min(1));
     for chunk in std::iter::once(first).chain(rest.chunks(batch)).filter(|c| !c.is_empty()) {
         if !wanted(state, &chunk[0]) {
@@ -64,6 +71,7 @@ mod tests {
         pool.install(|| {
             take_in_order(
                 &jobs,
+                pool_width(),
                 &mut taken,
                 |taken, _| taken.iter().sum::<usize>() <= limit,
                 |&j| {
@@ -101,6 +109,7 @@ mod tests {
         let mut taken = Vec::new();
         let result = take_in_order(
             &jobs,
+            2,
             &mut taken,
             |_, _| true,
             |&j| if j == 2 || j == 4 { Err(j) } else { Ok(j) },

@@ -16,7 +16,7 @@ use mosum_motion::Motion;
 use serde::{Deserialize, Serialize};
 
 use crate::cleanup::measure::{JointPositions, mean_joint_speed};
-use crate::in_order::take_in_order;
+use crate::in_order::{pool_width, take_in_order};
 use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchStats, SearchMode};
 use crate::pipeline::{Progress, RetimeError, SPEED_PLAN_MAX_CELLS};
@@ -762,45 +762,55 @@ pub(crate) fn retime_content(
                 .map(move |(_, attempt)| (phase, attempt))
         })
         .collect();
-    // Each attempt is planned on its own, a few at a time (`take_in_order`), and taken in order.
+    // Each attempt is planned on its own, a few at a time (`take_in_order`), and taken in order;
+    // one at a time above LARGE_PLAN_CELLS, where each holds a summary table of its own (the
+    // 100,000-frame summary at 30 fps peaked at 818 MiB with two at a time, 741 MiB without).
+    let at_once = if large { 1 } else { pool_width() };
     let make = |&(_, &(ranges, plan_config)): &(usize, &(&[ScoredRange], &PlanConfig))| {
         plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config)
     };
     // The attempts with `fill_loops` only while no other found a plan.
     let wanted = |best: &Option<Best>, &(phase, _): &(usize, _)| phase == 0 || best.is_none();
-    take_in_order(&attempts, &mut best, wanted, make, |best, &(_, &(ranges, config)), planned| {
-        match planned {
-            Ok(plan) => {
-                let kept = unique_kept(&plan);
-                let ranked = rank(&plan);
-                let better = best.as_ref().is_none_or(|(_, _, b, _)| ranked > *b);
-                if better {
-                    *best = Some((plan, ranges.to_vec(), ranked, config));
-                    given_up = failures.len();
+    take_in_order(
+        &attempts,
+        at_once,
+        &mut best,
+        wanted,
+        make,
+        |best, &(_, &(ranges, config)), planned| {
+            match planned {
+                Ok(plan) => {
+                    let kept = unique_kept(&plan);
+                    let ranked = rank(&plan);
+                    let better = best.as_ref().is_none_or(|(_, _, b, _)| ranked > *b);
+                    if better {
+                        *best = Some((plan, ranges.to_vec(), ranked, config));
+                        given_up = failures.len();
+                    }
+                    if kept >= unique_total {
+                        return Ok(ControlFlow::Break(()));
+                    }
+                    failures.push(format!(
+                        "{} of {} protected frames kept",
+                        kept.0 + kept.1,
+                        unique_total.0 + unique_total.1
+                    ));
+                    if better {
+                        given_up = failures.len();
+                    }
                 }
-                if kept >= unique_total {
-                    return Ok(ControlFlow::Break(()));
+                Err(
+                    error @ (plan::PlanError::Infeasible { .. }
+                    | plan::PlanError::TooShort { .. }
+                    | plan::PlanError::TooLarge { .. }),
+                ) => {
+                    failures.push(error.to_string());
                 }
-                failures.push(format!(
-                    "{} of {} protected frames kept",
-                    kept.0 + kept.1,
-                    unique_total.0 + unique_total.1
-                ));
-                if better {
-                    given_up = failures.len();
-                }
+                Err(error) => return Err(RetimeError::from(error)),
             }
-            Err(
-                error @ (plan::PlanError::Infeasible { .. }
-                | plan::PlanError::TooShort { .. }
-                | plan::PlanError::TooLarge { .. }),
-            ) => {
-                failures.push(error.to_string());
-            }
-            Err(error) => return Err(RetimeError::from(error)),
-        }
-        Ok(ControlFlow::Continue(()))
-    })?;
+            Ok(ControlFlow::Continue(()))
+        },
+    )?;
     if best.is_some() {
         failures.truncate(given_up);
     }

@@ -12,7 +12,7 @@ use super::post::{Finished, Post};
 use super::{Progress, RetimeConfig, RetimeError, Stopwatch, Synthesized};
 use crate::cleanup::{CleanupConfig, TranslationMode};
 use crate::content::{ContentConfig, ContentReport, OtherPlan, PolishConfig, rendered_plan};
-use crate::in_order::take_in_order;
+use crate::in_order::{pool_width, take_in_order};
 use crate::patch::{self, PatchConfig};
 use crate::speed_check::{self, Alternative, SpeedCheck, SpeedMeter};
 
@@ -105,7 +105,7 @@ pub(super) fn content_checked(
             })
         };
         let mut taken: Taken = (candidates, results, None);
-        take_in_order(&jobs, &mut taken, wanted, make, |taken, job, made| {
+        take_in_order(&jobs, pool_width(), &mut taken, wanted, make, |taken, job, made| {
             let (candidate, synthesized, finished) = made?;
             taken.0.push(candidate);
             taken.1.push((synthesized, finished));
