@@ -408,6 +408,22 @@ fn a_content_expansion_whose_loops_are_calm_still_plays_its_unique_half_once() {
     assert_windows_whole(&motion, &content);
 }
 
+/// The first 5 s of the martial arts clip at 0.5x: its distinctive windows (two runs after
+/// the T-pose, 72 of the summary's 76 frames at 30 fps) fit only played in one stretch, which
+/// plays livelier than the clip (1.28 of its joint speed). A plan keeping one run (windows
+/// intact 0.04, speed 0.93) had ranked above it by speed; a plan that plays 95% of the windows
+/// whole now ranks above every plan that does not.
+#[test]
+fn a_summary_that_holds_its_windows_ranks_above_a_calmer_one_that_does_not() {
+    let test = "a_summary_that_holds_its_windows_ranks_above_a_calmer_one_that_does_not";
+    let Some(path) = mosum_testdata::bvh_file(test, "cmu/cmu_martial_04.bvh") else { return };
+    let motion = sub_clip(&path, 0..600);
+    let result = content_at(&motion, 0.5);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    assert_windows_whole(&motion, &content);
+}
+
 /// Seconds 5-10 of the salsa clip (120 fps) at 2x: measured here, its content plan plays at
 /// 1.01 of the source's speed by the plan's estimate, but the seam polish and the clean-up
 /// bring the finished result to 0.90, further off than the content method's speed goal (0.05);

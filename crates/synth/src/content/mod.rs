@@ -169,10 +169,11 @@ const WINDOW_BUDGETS: [f64; 2] = [1.0, 0.95];
 /// attempts instead of all of them (and no subsets of the distinctive windows).
 const LARGE_PLAN_CELLS: usize = 4_000_000;
 
-/// How a plan ranks among the relaxation attempts: whether its played speed stays near the
-/// first plan's (see [`SPEED_RANK_MARGIN`]), distinctive windows played whole, then kept frames
-/// of the top tier, then of the second.
-type PlanRank = (bool, usize, (usize, usize));
+/// How a plan ranks among the relaxation attempts: whether it plays the share [`INTACT_GOAL`]
+/// of the distinctive windows whole, whether its played speed stays near the first plan's (see
+/// [`SPEED_RANK_MARGIN`]), distinctive windows played whole, then kept frames of the top tier,
+/// then of the second.
+type PlanRank = (bool, bool, usize, (usize, usize));
 
 /// The best plan of the attempts so far: the plan, its protection, its rank and its settings.
 type Best<'a> = (Plan, Vec<ScoredRange>, PlanRank, &'a PlanConfig);
@@ -183,6 +184,15 @@ type Best<'a> = (Plan, Vec<ScoredRange>, PlanRank, &'a PlanConfig);
 /// alone. *Measured here*: pirouette at 0.5x, one such plan kept 17 of 24 windows instead of 14
 /// but played at 1.38 instead of 0.85, and its feet slid 1.34 times the clip's.
 const SPEED_RANK_MARGIN: f64 = 0.1;
+
+/// Share of the distinctive windows played whole (issue 4's goal for summaries) that a plan
+/// reaches to rank above every plan that does not, whatever its speed: keeping the figures is
+/// the method's promise, and a summary that holds them and little else plays them at their own
+/// speed but livelier on average than the clip. *Measured here* (the quality bench's short
+/// pieces, 0.5x): the first 5 s of cmu_martial_04, whose windows fill 72 of the 76 frames, had
+/// been summarized by a plan that kept one of its two window runs (windows intact 0.04, joint
+/// speed 0.93) over one that kept both (0.96, 1.28); no other result changed.
+const INTACT_GOAL: f64 = 0.95;
 
 /// Default [`ContentConfig::speed_goal`]. *Measured here* (`mosum eval`, joint speed over the
 /// source's, before -> after): at 2x cmu_martial_04 0.56 -> 0.68, test_mocapbank 0.62 -> 0.68,
@@ -718,13 +728,15 @@ pub(crate) fn retime_content(
     let unique_kept = |plan: &Plan| -> (usize, usize) {
         (kept_in(plan, top, f32::INFINITY), kept_in(plan, UNIQUE_PRIORITY, top))
     };
-    // Plans are ranked by their speed, the distinctive windows they play whole, then by
-    // protected frames.
+    // Plans are ranked by the distinctive windows' goal, their speed, the windows they play
+    // whole, then by protected frames (see `PlanRank`).
     let mut reference_speed: Option<f64> = None;
     let mut rank = |plan: &Plan| -> PlanRank {
         let reference = *reference_speed.get_or_insert(plan.played_speed);
         let calm = (plan.played_speed - 1.0).abs() <= (reference - 1.0).abs() + SPEED_RANK_MARGIN;
-        (calm, windows_played_whole(plan, &windows, frames), unique_kept(plan))
+        let whole = windows_played_whole(plan, &windows, frames);
+        let intact = whole as f64 >= INTACT_GOAL * windows.len() as f64;
+        (intact, calm, whole, unique_kept(plan))
     };
     let total_in = |low: f32, high: f32| -> usize {
         protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
