@@ -318,11 +318,8 @@ fn bend_direction(
     l1: f64,
     tiny: f64,
 ) -> DVec3 {
-    let current = unit(root_to_end, tiny)
-        .map(|line| perpendicular(upper_vec, line))
-        .filter(|offset| offset.length() > MIN_BEND * l1 && l1 > tiny)
-        .and_then(|offset| unit(perpendicular(offset, dir), tiny));
-    current
+    current_side(dir, upper_vec, root_to_end, l1, tiny)
+        .map(|(side, _)| side)
         .or_else(|| unit(perpendicular(pole, dir), 1e-9 * pole.length()))
         .unwrap_or_else(|| dir.any_orthonormal_vector())
 }

@@ -150,9 +150,8 @@ fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
 /// the run before them, or after them where none is before; between two, the foot moves from
 /// the one place to the other about the middle, no faster than `largest_step` (the source's
 /// largest frame step, file units) where 2 to `ease_frames + 1` frames allow. Any other run is
-/// pinned to
-/// its mean position. The ease into and out of a run lasts `ease_frames`, longer for a
-/// correction that would otherwise step further than [`PIN_STEP_SHARE`] of `largest_step` in
+/// pinned to its mean position. The ease into and out of a run lasts `ease_frames`, longer for
+/// a correction that would otherwise step further than [`PIN_STEP_SHARE`] of `largest_step` in
 /// one frame.
 #[allow(clippy::too_many_arguments)]
 fn pins(
@@ -613,13 +612,13 @@ pub(crate) fn keep_above_floor(
                 .fold(0.0, f64::max);
             if lift > tiny {
                 let joint = leg.chain.joints()[2];
-                let pole = match hinge {
+                let hint = match hinge {
                     Some(hinge) => BendHint::Hinge(hinge.axis(&world, &leg.chain)),
                     None => BendHint::Pole(bend(&world, &leg.chain).unwrap_or(DVec3::ZERO)),
                 };
                 let goal = world.positions[joint] + up * lift;
                 let keep = EndOrientation::KeepWorld;
-                apply_two_bone_ik_with_pose(motion, frame, &world, &leg.chain, goal, pole, keep);
+                apply_two_bone_ik_with_pose(motion, frame, &world, &leg.chain, goal, hint, keep);
                 changed = true;
             }
         }
