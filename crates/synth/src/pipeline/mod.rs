@@ -437,6 +437,24 @@ struct Synthesized {
 }
 
 impl Synthesized {
+    /// The patch synthesis `matrix` decoded, played from `times`, with its `stats`.
+    fn patched(
+        matrix: &FeatureMatrix,
+        times: TimeMap,
+        stats: PatchStats,
+    ) -> Result<Synthesized, RetimeError> {
+        Ok(Synthesized {
+            motion: decode(matrix)?,
+            contacts: decode_contacts(matrix),
+            times,
+            free: None,
+            patch_stats: Some(stats),
+            content: None,
+            fallback: None,
+            speed_check: None,
+        })
+    }
+
     /// `motion` and `contacts` played from `plan`'s source times, with `patch_stats` of the
     /// polish that made them, if any.
     fn of_plan(
@@ -686,14 +704,5 @@ fn synthesize_external(
     let refined =
         patch::refine(view(features)?, initial, even.times(), &polish_config, &mut |_| {})?;
     let polished = features.with_data(target, refined.data)?;
-    Ok(Synthesized {
-        motion: decode(&polished)?,
-        contacts: decode_contacts(&polished),
-        times: refined.source_times,
-        free: None,
-        patch_stats: Some(refined.stats),
-        content: None,
-        fallback: None,
-        speed_check: None,
-    })
+    Synthesized::patched(&polished, refined.source_times, refined.stats)
 }

@@ -177,16 +177,7 @@ pub(super) fn synthesize_patch(
     let result =
         patch::synthesize_from(view(features)?, target, patch_config, seed, planned, &mut report)?;
     let synthesized = features.with_data(target, result.data)?;
-    Ok(Synthesized {
-        motion: decode(&synthesized)?,
-        contacts: decode_contacts(&synthesized),
-        times: result.source_times,
-        free: None,
-        patch_stats: Some(result.stats),
-        content: None,
-        fallback: None,
-        speed_check: None,
-    })
+    Synthesized::patched(&synthesized, result.source_times, result.stats)
 }
 
 /// `plan` of `features`: its source frames, seams crossfaded and polished with `polish`,
