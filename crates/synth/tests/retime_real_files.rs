@@ -424,6 +424,24 @@ fn a_summary_that_holds_its_windows_ranks_above_a_calmer_one_that_does_not() {
     assert_windows_whole(&motion, &content);
 }
 
+/// The whole daz clip at 0.33x (92 frames at 30 fps; its distinctive windows span 137): no
+/// plan holds all the windows and none plays near the clip's speed. The first plan found, the
+/// lead-in and calm steps at 0.45 of the speed by its estimate, had ranked above the plans
+/// holding most of the windows (1.73-1.87) by its distance from 1, and the summary held no
+/// window at all; speeds now rank as factors (measured here: 0.82 of the windows intact).
+#[test]
+fn a_short_summary_keeps_the_windows_rather_than_a_plan_as_slow_as_they_are_fast() {
+    let test = "a_short_summary_keeps_the_windows_rather_than_a_plan_as_slow_as_they_are_fast";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_05_20_daz.bvh") else { return };
+    let motion = load(&path);
+    let result = content_at(&motion, 0.33);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    let windows = windows_at_synthesis_rate(&motion);
+    let whole = whole_windows(content.plan.time_map().times(), &windows);
+    assert!(whole as f64 >= 0.75 * windows.len() as f64, "{whole} of {}", windows.len());
+}
+
 /// Seconds 5-10 of the salsa clip (120 fps) at 2x: measured here, its content plan plays at
 /// 1.01 of the source's speed by the plan's estimate, but the seam polish and the clean-up
 /// bring the finished result to 0.90, further off than the content method's speed goal (0.05);

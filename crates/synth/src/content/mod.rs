@@ -171,7 +171,7 @@ const LARGE_PLAN_CELLS: usize = 4_000_000;
 
 /// How a plan ranks among the relaxation attempts: whether it plays the share [`INTACT_GOAL`]
 /// of the distinctive windows whole, whether its played speed stays near the first plan's (see
-/// [`SPEED_RANK_MARGIN`]), distinctive windows played whole, then kept frames of the top tier,
+/// [`calm_beside`]), distinctive windows played whole, then kept frames of the top tier,
 /// then of the second.
 type PlanRank = (bool, bool, usize, (usize, usize));
 
@@ -184,6 +184,19 @@ type Best<'a> = (Plan, Vec<ScoredRange>, PlanRank, &'a PlanConfig);
 /// alone. *Measured here*: pirouette at 0.5x, one such plan kept 17 of 24 windows instead of 14
 /// but played at 1.38 instead of 0.85, and its feet slid 1.34 times the clip's.
 const SPEED_RANK_MARGIN: f64 = 0.1;
+
+/// Whether a plan played at `speed` (over the clip's) stays near the speed of the first plan
+/// found, `reference`, in the sense of [`SPEED_RANK_MARGIN`]. Speeds are compared as factors
+/// (`|ln speed|`), as the speed check does: half the clip's speed is as far off as twice it.
+/// *Measured here*: cmu_05_20_daz at 0.33x (92 frames at 30 fps; the windows span 137): its
+/// first plan, the lead-in and calm steps at 0.45 (by the plan's estimate), had ranked above
+/// every plan holding 42 of its 49 windows (1.73-1.87) by the distance from 1 (0.55 against
+/// 0.73 and more); the summary held no window (intact 0.00, coverage 0.07, joint speed 0.80)
+/// and now holds 0.82 of them (coverage 0.20, joint speed 1.65). No result of the quality
+/// bench (0.5x and 2x) changed.
+fn calm_beside(speed: f64, reference: f64) -> bool {
+    speed.ln().abs() <= reference.ln().abs() + SPEED_RANK_MARGIN
+}
 
 /// Share of the distinctive windows played whole (issue 4's goal for summaries) that a plan
 /// reaches to rank above every plan that does not, whatever its speed: keeping the figures is
@@ -733,7 +746,7 @@ pub(crate) fn retime_content(
     let mut reference_speed: Option<f64> = None;
     let mut rank = |plan: &Plan| -> PlanRank {
         let reference = *reference_speed.get_or_insert(plan.played_speed);
-        let calm = (plan.played_speed - 1.0).abs() <= (reference - 1.0).abs() + SPEED_RANK_MARGIN;
+        let calm = calm_beside(plan.played_speed, reference);
         let whole = windows_played_whole(plan, &windows, frames);
         let intact = whole as f64 >= INTACT_GOAL * windows.len() as f64;
         (intact, calm, whole, unique_kept(plan))
@@ -1026,4 +1039,20 @@ pub(crate) fn retime_content(
         polish,
     };
     Ok(ContentResult { motion: result, contacts, time_map: times, report, other_plans })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::calm_beside;
+
+    #[test]
+    fn speeds_rank_as_factors_so_a_slow_first_plan_is_as_far_off_as_a_fast_one() {
+        // cmu_05_20_daz at 0.33x: the windows' plans (1.73) beside a first plan at 0.45.
+        assert!(calm_beside(1.73, 0.45));
+        assert!(!calm_beside(0.40, 0.45), "slower still by more than the margin");
+        // pirouette at 0.5x: a subset of its windows at 1.38 beside a first plan at 0.85.
+        assert!(!calm_beside(1.38, 0.85));
+        assert!(calm_beside(0.95, 1.0));
+        assert!(!calm_beside(2.0, 1.0));
+    }
 }
