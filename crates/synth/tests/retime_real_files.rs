@@ -442,6 +442,41 @@ fn a_short_summary_keeps_the_windows_rather_than_a_plan_as_slow_as_they_are_fast
     assert!(whole as f64 >= 0.75 * windows.len() as f64, "{whole} of {}", windows.len());
 }
 
+/// The whole salsa clip at 0.25x (76 frames at 30 fps; its distinctive windows span 142): the
+/// first plan, common material at the clip's speed, held no window; a plan holding 40 of the
+/// 54 plays at 1.27 by its estimate, further off than the first by more than the rank's margin
+/// but by less than the windows it gains allow (`WINDOWS_SPEED_ALLOWANCE`): measured here,
+/// 0.74 of the windows intact instead of none.
+#[test]
+fn a_summary_far_shorter_than_its_windows_trades_some_speed_for_many_windows() {
+    let test = "a_summary_far_shorter_than_its_windows_trades_some_speed_for_many_windows";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_salsa_10.bvh") else { return };
+    let motion = load(&path);
+    let result = content_at(&motion, 0.25);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    let windows = windows_at_synthesis_rate(&motion);
+    let whole = whole_windows(content.plan.time_map().times(), &windows);
+    assert!(whole as f64 >= 0.6 * windows.len() as f64, "{whole} of {}", windows.len());
+}
+
+/// The pirouette at 0.33x (50 frames at 30 fps; its 24 distinctive windows span 112): the
+/// subsets of the windows that trim their run's ends kept the last 36 frames, 7 windows; the
+/// densest stretch that fits (`Greedy::Densest`) holds 15 (measured here: windows intact 0.29
+/// -> 0.62, joint speed 0.30 -> 1.46 of the source's: the last stretch is its calm end).
+#[test]
+fn a_short_summary_keeps_the_densest_stretch_of_windows_that_fits() {
+    let test = "a_short_summary_keeps_the_densest_stretch_of_windows_that_fits";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/pirouette.bvh") else { return };
+    let motion = load(&path);
+    let result = content_at(&motion, 0.33);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    let windows = windows_at_synthesis_rate(&motion);
+    let whole = whole_windows(content.plan.time_map().times(), &windows);
+    assert!(whole as f64 >= 0.5 * windows.len() as f64, "{whole} of {}", windows.len());
+}
+
 /// Seconds 5-10 of the salsa clip (120 fps) at 2x: measured here, its content plan plays at
 /// 1.01 of the source's speed by the plan's estimate, but the seam polish and the clean-up
 /// bring the finished result to 0.90, further off than the content method's speed goal (0.05);

@@ -194,9 +194,24 @@ const SPEED_RANK_MARGIN: f64 = 0.1;
 /// 0.73 and more); the summary held no window (intact 0.00, coverage 0.07, joint speed 0.80)
 /// and now holds 0.82 of them (coverage 0.20, joint speed 1.65). No result of the quality
 /// bench (0.5x and 2x) changed.
-fn calm_beside(speed: f64, reference: f64) -> bool {
-    speed.ln().abs() <= reference.ln().abs() + SPEED_RANK_MARGIN
+///
+/// A plan that plays a share `gained` of the distinctive windows whole more than the first plan
+/// may stray [`WINDOWS_SPEED_ALLOWANCE`] times that share further.
+fn calm_beside(speed: f64, reference: f64, gained: f64) -> bool {
+    let allowance = SPEED_RANK_MARGIN + WINDOWS_SPEED_ALLOWANCE * gained.max(0.0);
+    speed.ln().abs() <= reference.ln().abs() + allowance
 }
+
+/// How much further (in `|ln speed|`) than [`SPEED_RANK_MARGIN`] a plan's speed may stray from
+/// the first plan's per share of the distinctive windows that it plays whole beyond the first
+/// plan's: a summary far shorter than its windows must trade one for the other, and keeping the
+/// figures is the method's promise. *Measured here*: cmu_salsa_10 at 0.25x (76 frames at 30
+/// fps, windows spanning 142) had kept a plan of no window at 1.01 (by the plan's estimate) over
+/// one of 40 of its 54 at 1.27 (finished: windows intact 0.00 -> 0.74, joint speed 1.09 ->
+/// 1.23, largest step 2.83 -> 0.95 of the source's at 30 fps); the pirouette at 0.5x, whose
+/// plan of 17 of 24 windows at 1.38 lost to one of 14 at 0.85 (see [`SPEED_RANK_MARGIN`]),
+/// still does (3 windows allow 0.04 more). No 0.5x or 2x result of the quality bench changed.
+const WINDOWS_SPEED_ALLOWANCE: f64 = 0.3;
 
 /// Share of the distinctive windows played whole (issue 4's goal for summaries) that a plan
 /// reaches to rank above every plan that does not, whatever its speed: keeping the figures is
@@ -684,7 +699,9 @@ pub(crate) fn retime_content(
     if target < frames && !large {
         let budgets = WINDOW_BUDGETS.iter().map(|share| (target as f64 * share) as usize);
         let subsets = budgets
-            .flat_map(|budget| [(budget, Greedy::Alone), (budget, Greedy::Ratio)])
+            .flat_map(|budget| {
+                [(budget, Greedy::Alone), (budget, Greedy::Ratio), (budget, Greedy::Densest)]
+            })
             .filter_map(|(budget, greedy)| windows_within(&windows, frames, budget, gap, greedy));
         // The greedy variants and budgets often agree: each subset is planned once.
         for subset in subsets {
@@ -743,11 +760,12 @@ pub(crate) fn retime_content(
     };
     // Plans are ranked by the distinctive windows' goal, their speed, the windows they play
     // whole, then by protected frames (see `PlanRank`).
-    let mut reference_speed: Option<f64> = None;
+    let mut reference: Option<(f64, usize)> = None;
     let mut rank = |plan: &Plan| -> PlanRank {
-        let reference = *reference_speed.get_or_insert(plan.played_speed);
-        let calm = calm_beside(plan.played_speed, reference);
         let whole = windows_played_whole(plan, &windows, frames);
+        let (speed, reference_whole) = *reference.get_or_insert((plan.played_speed, whole));
+        let gained = whole.saturating_sub(reference_whole) as f64 / windows.len().max(1) as f64;
+        let calm = calm_beside(plan.played_speed, speed, gained);
         let intact = whole as f64 >= INTACT_GOAL * windows.len() as f64;
         (intact, calm, whole, unique_kept(plan))
     };
@@ -1048,11 +1066,20 @@ mod tests {
     #[test]
     fn speeds_rank_as_factors_so_a_slow_first_plan_is_as_far_off_as_a_fast_one() {
         // cmu_05_20_daz at 0.33x: the windows' plans (1.73) beside a first plan at 0.45.
-        assert!(calm_beside(1.73, 0.45));
-        assert!(!calm_beside(0.40, 0.45), "slower still by more than the margin");
-        // pirouette at 0.5x: a subset of its windows at 1.38 beside a first plan at 0.85.
-        assert!(!calm_beside(1.38, 0.85));
-        assert!(calm_beside(0.95, 1.0));
-        assert!(!calm_beside(2.0, 1.0));
+        assert!(calm_beside(1.73, 0.45, 0.0));
+        assert!(!calm_beside(0.40, 0.45, 0.0), "slower still by more than the margin");
+        // pirouette at 0.5x: 17 of 24 windows at 1.38 beside a first plan of 14 at 0.85.
+        assert!(!calm_beside(1.38, 0.85, 3.0 / 24.0));
+        assert!(calm_beside(0.95, 1.0, 0.0));
+        assert!(!calm_beside(2.0, 1.0, 0.0));
+    }
+
+    #[test]
+    fn a_plan_holding_many_more_windows_may_stray_further_in_speed() {
+        // cmu_salsa_10 at 0.25x: 40 of 54 windows at 1.27 beside a first plan of none at 1.01.
+        assert!(!calm_beside(1.27, 1.01, 0.0));
+        assert!(calm_beside(1.27, 1.01, 40.0 / 54.0));
+        // Fewer windows than the first plan buy nothing.
+        assert!(!calm_beside(1.27, 1.01, -0.5));
     }
 }

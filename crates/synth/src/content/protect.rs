@@ -172,6 +172,9 @@ pub(super) enum Greedy {
     /// The trim of a run's end or the drop of a whole run that frees the most frames per
     /// window lost.
     Ratio,
+    /// No greedy step: the consecutive windows (by start) that fit and are the most of any
+    /// such stretch (ties: the most distinctive in sum), the rest given up at once.
+    Densest,
 }
 
 /// The distinctive `windows` (frames of a `frames`-frame motion) that fit `budget` frames: as
@@ -220,6 +223,13 @@ pub(super) fn windows_within(
     let mut dropped: Vec<usize> = Vec::new();
     if total(&runs) <= budget {
         return None;
+    }
+    if greedy == Greedy::Densest {
+        let (start, end) =
+            densest_within(&alive, &span, |i| windows[i].nearest_repeat, budget, gap)?;
+        dropped.extend(alive.drain(end..));
+        dropped.extend(alive.drain(..start));
+        runs = runs_of(&alive);
     }
     while total(&runs) > budget {
         // (frames freed, windows lost, nearest repeat of the lost, which to remove).
@@ -282,6 +292,42 @@ pub(super) fn windows_within(
     (!kept.is_empty()).then(|| merge(kept))
 }
 
+/// The stretch `start..end` of `alive` (window indices sorted by start, `span` their frames,
+/// `repeat` their distance to the nearest repeat) whose windows' union, plus up to `gap` frames
+/// between its runs, fits `budget` frames and holds the most windows; ties go to the larger sum
+/// of `repeat`. `None` when no single window fits. O(windows^2): a stretch's total only grows
+/// as it takes the next window, so each start stops at the first that does not fit.
+fn densest_within(
+    alive: &[usize],
+    span: &dyn Fn(usize) -> Range<usize>,
+    repeat: impl Fn(usize) -> f32,
+    budget: usize,
+    gap: usize,
+) -> Option<(usize, usize)> {
+    let mut best: Option<(usize, f64, usize, usize)> = None;
+    for (start, &first) in alive.iter().enumerate() {
+        let (mut closed, mut current, mut distinct) = (0usize, span(first), 0.0f64);
+        for (end, &window) in alive.iter().enumerate().skip(start) {
+            let next = span(window);
+            if next.start > current.end {
+                closed += current.len() + (next.start - current.end).min(gap);
+                current = next;
+            } else {
+                current.end = current.end.max(next.end);
+            }
+            if closed + current.len() > budget {
+                break;
+            }
+            distinct += f64::from(repeat(window).max(0.0));
+            let count = end + 1 - start;
+            if best.is_none_or(|(c, d, _, _)| count > c || (count == c && distinct > d)) {
+                best = Some((count, distinct, start, end + 1));
+            }
+        }
+    }
+    best.map(|(_, _, start, end)| (start, end))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -311,5 +357,21 @@ mod tests {
         assert_eq!(kept.len(), 1);
         assert_eq!(kept[0].range.len(), 15);
         assert!(windows_within(&windows, 100, 20, 0, Greedy::Alone).is_none(), "fits already");
+    }
+
+    #[test]
+    fn the_densest_stretch_of_windows_is_kept_where_trimming_the_ends_keeps_fewer() {
+        // One run: sparse windows at 0 and 10 (the most distinctive), a cluster at 20..=25, a
+        // window at 40: the densest stretch that fits 16 frames is the cluster.
+        let mut windows: Vec<SourceWindow> = vec![window(0, 9.0), window(10, 9.0)];
+        windows.extend((20..=25).map(|s| window(s, 1.0)));
+        windows.push(window(40, 2.0));
+        let kept = windows_within(&windows, 100, 16, 0, Greedy::Densest).expect("over budget");
+        let ranges: Vec<Range<usize>> = kept.iter().map(|r| r.range.clone()).collect();
+        assert_eq!(ranges, vec![20..35]);
+        // Ties go to the more distinctive stretch: with room for one window, the first of the
+        // two most distinctive.
+        let kept = windows_within(&windows, 100, 10, 0, Greedy::Densest).expect("over budget");
+        assert_eq!(kept[0].range, 0..10);
     }
 }
