@@ -186,9 +186,10 @@ pub(super) enum Greedy {
 /// 0.5x the 207 distinctive windows cover 554 of the summary's 529 frames; trimming the first
 /// or last window of a run frees the frames up to its neighbour's start, and dropping a short
 /// run of a few windows frees the run and a gap. Greedy: give up, one step at a time, what
-/// `greedy` picks (ties: the windows nearest to a repeat go first) until the total fits, then take back, most distinctive first, the dropped windows that
-/// still fit. `None` when it already fits (nothing to gain over the full
-/// protection) or nothing is left.
+/// `greedy` picks (ties: the windows nearest to a repeat go first) until the total fits, then
+/// take back, most distinctive first, the dropped windows that still fit; with
+/// [`Greedy::Densest`], first keep only the densest stretch that fits ([`densest_within`]).
+/// `None` when it already fits (nothing to gain over the full protection) or nothing is left.
 pub(super) fn windows_within(
     windows: &[SourceWindow],
     frames: usize,
