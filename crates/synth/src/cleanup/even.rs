@@ -16,6 +16,17 @@
 //! pins unwatched for turns, content results of the shared clips turned a leg or foot up to 5.5
 //! times its source's largest turn (cmu_salsa_10 2x; formats/A_test 0-11 s patch 2x a knee
 //! 10.8 times); now at most 2.7 times, with the same foot-sliding misses in the quality bench.
+//!
+//! A clip above 40 fps is watched at 30 fps too ([`crate::cleanup::measure::COARSE_FPS`]):
+//! where a joint moves further over the frames of one 30 fps frame than it ever does in the
+//! source, the region is paced at that limit over those frames. A source with a one-frame
+//! capture glitch allows every step as large as the glitch, and a seam's blend could then
+//! travel for four 120 fps frames at that pace. *Measured here* (largest step at 30 fps over
+//! the source's, before -> after): the short pieces of the quality bench, cmu/01_03 0-12 s
+//! patch 1.38 -> 1.00, 12-24 s content 0.5x 1.71 -> 0.94, formats/Boxing_Toes 20-30 s content
+//! 2x 1.26 -> 1.00; cmu/01_03 at 0.25x 2.2 -> 1.0; cmu_12_01_walk at 2x 1.14 -> 1.00, whose
+//! replays, smoother at their seams, then match its distinctive windows more often (mean
+//! appearances 1.15 -> 1.22 at 120 fps).
 
 use mosum_features::BodyFrame;
 use mosum_motion::Motion;
@@ -104,15 +115,26 @@ fn retime_region(motion: &mut Motion, snapshot: &Motion, steps: &[f64], start: u
 /// largest move over `site_limit` (file units); all of them also has, with `turns` (per joint
 /// allowances, radians, and the motion before the edits being evened), each joint's turn over
 /// its allowance raised to its turn before the edits. Shapes (num_frames,), 0 for frame 0.
+///
+/// With `coarse` (k frames and a limit, file units), also each joint's move over the k frames
+/// up to each frame over that limit, the largest per frame (0 for the first k frames).
 fn relative_steps(
     motion: &Motion,
     sites: &[usize],
     joint_limit: f64,
     site_limit: f64,
     turns: Option<(&[f64], &Motion)>,
-) -> (Vec<f64>, Vec<f64>) {
+    coarse: Option<(usize, f64)>,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let joints = motion.num_joints();
     let points = JointPositions::compute_with_end_sites(motion, sites);
+    let mut coarse_steps = vec![0.0; points.num_frames()];
+    if let Some((k, limit)) = coarse {
+        for (frame, share) in coarse_steps.iter_mut().enumerate().skip(k) {
+            let moves = points.frame(frame - k).iter().zip(points.frame(frame)).take(joints);
+            *share = moves.map(|(a, b)| (*b - *a).length() / limit).fold(0.0, f64::max);
+        }
+    }
     let mut out = vec![0.0; points.num_frames()];
     let mut moves = vec![0.0; points.num_frames()];
     for (frame, (step, point_step)) in out.iter_mut().zip(&mut moves).enumerate().skip(1) {
@@ -132,21 +154,23 @@ fn relative_steps(
         *point_step = moved;
         *step = moved.max(turned);
     }
-    (out, moves)
+    (out, moves, coarse_steps)
 }
 
 /// Evens out every frame step of `motion` where a joint moves further than `joint_limit` or an
 /// End Site further than `site_limit` (body heights; see the module docs), or, with `turns`
 /// (the source's largest turns, one per joint, and the motion before the edits being evened),
-/// where a joint turns further than both its [`turn_allowance`] and before the edits, leaving
-/// frames marked in `keep` (one per frame, or empty) alone. Returns the number of frames
-/// re-timed.
+/// where a joint turns further than both its [`turn_allowance`] and before the edits, or, with
+/// `coarse` (k frames and a limit, body heights), where a joint moves further than that limit
+/// over k frames (the region then paces k frames at the limit), leaving frames marked in
+/// `keep` (one per frame, or empty) alone. Returns the number of frames re-timed.
 pub(crate) fn even_out_jumps(
     motion: &mut Motion,
     body: &BodyFrame,
     joint_limit: f64,
     site_limit: f64,
     turns: Option<(&[f64], &Motion)>,
+    coarse: Option<(usize, f64)>,
     keep: &[bool],
 ) -> usize {
     let n = motion.num_frames();
@@ -155,6 +179,11 @@ pub(crate) fn even_out_jumps(
     if n < 3 || !valid(joint_limit) || !valid(site_limit) {
         return 0;
     }
+    let coarse = coarse
+        .map(|(k, limit)| (k, limit * body.body_height))
+        .filter(|&(k, limit)| k >= 2 && k < n && valid(limit));
+    // The pace (in shares of the joints' limit) of k frames that move the coarse limit.
+    let coarse_pace = coarse.map(|(k, limit)| limit / (k as f64 * joint_limit));
     // Steps are shares of their limits from here on.
     let limit = 1.0;
     let max_radius = ((MAX_RADIUS_SECS / motion.frame_time_secs()).round() as usize).max(2);
@@ -171,24 +200,38 @@ pub(crate) fn even_out_jumps(
         // that stays too fast would only spread that turn onto the points' steps (*measured
         // here*: a demo expansion turned round in place then had 172 frames faded back by the
         // guard, sliding 1.08x its source instead of 0.18x).
-        let (steps, moves) = relative_steps(motion, &sites, joint_limit, site_limit, turns);
+        let (steps, moves, coarse_steps) =
+            relative_steps(motion, &sites, joint_limit, site_limit, turns, coarse);
         let moves = turns.map(|_| moves);
         let snapshot = motion.clone();
         let mut any = false;
         let mut next_free = 1;
         for frame in 1..n {
-            if frame < next_free || steps[frame] <= limit {
+            let too_far = coarse_steps[frame] > limit;
+            if frame < next_free || (steps[frame] <= limit && !too_far) {
                 continue;
             }
+            // A coarse step ends at `frame`: its fastest frame step is the one to grow from.
+            let frame = match coarse.filter(|_| steps[frame] <= limit) {
+                Some((k, _)) => (frame + 1 - k..=frame)
+                    .max_by(|&a, &b| steps[a].total_cmp(&steps[b]))
+                    .unwrap_or(frame)
+                    .max(next_free),
+                None => frame,
+            };
             let kept = |f: usize| keep.get(f).copied().unwrap_or(false);
             if kept(frame) && kept(frame - 1) {
                 continue;
             }
-            let (start, end) = region(&steps, frame, PACE_SHARE * limit, max_radius, keep);
+            let pace = match coarse_pace.filter(|_| too_far) {
+                Some(coarse) => coarse.min(1.0),
+                None => 1.0,
+            };
+            let (start, end) = region(&steps, frame, PACE_SHARE * pace, max_radius, keep);
             if end <= start + 1 {
                 continue;
             }
-            let turn_only = moves.as_ref().is_some_and(|moves| moves[frame] <= limit);
+            let turn_only = !too_far && moves.as_ref().is_some_and(|moves| moves[frame] <= limit);
             let mean = steps[start + 1..=end].iter().sum::<f64>() / (end - start) as f64;
             if turn_only && mean > PACE_SHARE * limit {
                 continue;
@@ -211,7 +254,7 @@ mod tests {
     use mosum_motion::demo::{DemoConfig, demo};
 
     use super::*;
-    use crate::cleanup::measure::{largest_jump, largest_turns};
+    use crate::cleanup::measure::{largest_jump, largest_jump_over, largest_turns};
 
     #[test]
     fn a_pop_is_spread_over_its_neighbours_without_new_poses() {
@@ -224,7 +267,7 @@ mod tests {
         let before = largest_jump(&JointPositions::compute(&popped), &body);
         assert!(before > 1.5 * limit, "the splice should pop: {before} vs {limit}");
         let untouched = popped.clone();
-        let changed = even_out_jumps(&mut popped, &body, limit, limit, None, &[]);
+        let changed = even_out_jumps(&mut popped, &body, limit, limit, None, None, &[]);
         let after = largest_jump(&JointPositions::compute(&popped), &body);
         assert!(changed > 0);
         assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
@@ -255,16 +298,45 @@ mod tests {
         let worst = |m: &Motion| (1..m.num_frames()).map(|f| turn(m, f, thigh)).fold(0.0, f64::max);
         let mut evened = edited.clone();
         let changed =
-            even_out_jumps(&mut evened, &body, limit, limit, Some((&largest, &before)), &[]);
+            even_out_jumps(&mut evened, &body, limit, limit, Some((&largest, &before)), None, &[]);
         assert!(changed > 0);
         assert!(worst(&evened) <= allowed * 1.05, "{} against {allowed}", worst(&evened));
         // Where the motion before the edits turned as far, nothing is evened.
         let mut same = edited.clone();
         assert_eq!(
-            even_out_jumps(&mut same, &body, limit, limit, Some((&largest, &edited)), &[]),
+            even_out_jumps(&mut same, &body, limit, limit, Some((&largest, &edited)), None, &[]),
             0
         );
         assert_eq!(same, edited);
+    }
+
+    #[test]
+    fn a_move_too_far_over_a_frame_at_30_fps_is_spread_though_each_own_step_is_within() {
+        // The demo at 120 fps, spliced: every 120 fps step within a limit set at the splice's
+        // own largest step, but the splice moves further over 4 frames (one frame at 30 fps)
+        // than the source ever does.
+        let demo = demo(&DemoConfig::default()).motion;
+        let source = mosum_motion::resample::resample_to_frame_time(&demo, 1.0 / 120.0).unwrap();
+        let body = BodyFrame::detect(&source, &BodyConfig::default()).unwrap();
+        let positions = |m: &Motion| JointPositions::compute(m);
+        let k = crate::cleanup::measure::coarse_frames(source.frame_time_secs()).unwrap();
+        assert_eq!(k, 4);
+        let coarse = largest_jump_over(&positions(&source), &body, k);
+        let frames: Vec<usize> = (0..400).chain(2400..2800).collect();
+        let spliced = source.select_frames(&frames);
+        let own = largest_jump(&positions(&spliced), &body);
+        let before = largest_jump_over(&positions(&spliced), &body, k);
+        assert!(before > 1.5 * coarse, "the splice should pop at 30 fps: {before} vs {coarse}");
+        // Without the coarse limit nothing is too far.
+        let mut alone = spliced.clone();
+        assert_eq!(even_out_jumps(&mut alone, &body, own, own * 10.0, None, None, &[]), 0);
+        let mut evened = spliced.clone();
+        let changed =
+            even_out_jumps(&mut evened, &body, own, own * 10.0, None, Some((k, coarse)), &[]);
+        assert!(changed > 0);
+        let after = largest_jump_over(&positions(&evened), &body, k);
+        assert!(after <= coarse * 1.05, "after {after}, limit {coarse}, before {before}");
+        assert!(largest_jump(&positions(&evened), &body) <= own * 1.0001);
     }
 
     #[test]
@@ -277,7 +349,7 @@ mod tests {
         let untouched = popped.clone();
         let mut keep = vec![false; 200];
         keep[100..].fill(true);
-        even_out_jumps(&mut popped, &body, limit, limit, None, &keep);
+        even_out_jumps(&mut popped, &body, limit, limit, None, None, &keep);
         for frame in 100..200 {
             assert_eq!(popped.frame_rotations(frame), untouched.frame_rotations(frame));
         }
@@ -304,7 +376,7 @@ mod tests {
         let joints = largest_jump(&JointPositions::compute(&popped), &body);
         let before = largest_jump(&points(&popped), &body);
         assert!(joints <= joint_limit && before > 1.5 * limit, "{joints} {before} {limit}");
-        assert!(even_out_jumps(&mut popped, &body, joint_limit, limit, None, &[]) > 0);
+        assert!(even_out_jumps(&mut popped, &body, joint_limit, limit, None, None, &[]) > 0);
         let after = largest_jump(&points(&popped), &body);
         assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
     }

@@ -138,6 +138,34 @@ pub fn largest_jump_from(positions: &JointPositions, body: &BodyFrame, first: us
     largest / body.body_height
 }
 
+/// Frames of a clip at `frame_time_secs` that make one frame at [`COARSE_FPS`], where that is
+/// at least 2 (a clip above 40 fps); `None` otherwise.
+pub fn coarse_frames(frame_time_secs: f64) -> Option<usize> {
+    let frames = (1.0 / (COARSE_FPS * frame_time_secs)).round();
+    let fast = frame_time_secs > 0.0 && 1.0 / frame_time_secs > 40.0;
+    (fast && frames.is_finite() && frames >= 2.0).then_some(frames as usize)
+}
+
+/// The rate a game engine or a viewer often plays a clip at, frames per second: a clip
+/// captured faster whose result moves further in one of its frames than the source ever does
+/// pops there, however even its own steps (*measured here*: cmu/01_03 at 0.25x moved a leg
+/// 2.2 times the source's largest 30 fps step over four 120 fps frames that each stayed
+/// within the source's largest 120 fps step, a one-frame capture glitch).
+pub const COARSE_FPS: f64 = 30.0;
+
+/// The largest distance any joint moves over `frames` consecutive frames (from every frame
+/// on), body heights; 0 where there are none.
+pub fn largest_jump_over(positions: &JointPositions, body: &BodyFrame, frames: usize) -> f64 {
+    let mut largest = 0.0f64;
+    for frame in frames.max(1)..positions.num_frames() {
+        let before = positions.frame(frame - frames.max(1));
+        for (a, b) in before.iter().zip(positions.frame(frame)) {
+            largest = largest.max((*b - *a).length());
+        }
+    }
+    largest / body.body_height
+}
+
 /// Per joint, the largest change of its local rotation from one frame to the next, radians
 /// (0 for fewer than 2 frames).
 pub fn largest_turns(motion: &Motion) -> Vec<f64> {

@@ -208,8 +208,15 @@ pub fn clean_up_keeping(
     check_shapes(result, contacts, feet, source)?;
     let before = measures(result, contacts, body, feet, source);
     let site_limit = source.largest_point_jump.max(source.largest_jump);
+    // At the coarse rate too, when the result has the source's frame time (see
+    // `measure::COARSE_FPS`).
+    let same_rate =
+        (result.frame_time_secs() - source.frame_time_secs).abs() <= 1e-6 * source.frame_time_secs;
+    let coarse = measure::coarse_frames(result.frame_time_secs())
+        .filter(|_| same_rate && source.largest_coarse_jump > 0.0)
+        .map(|frames| (frames, source.largest_coarse_jump));
     let frames_evened = if config.even_pops {
-        even::even_out_jumps(result, body, source.largest_jump, site_limit, None, keep)
+        even::even_out_jumps(result, body, source.largest_jump, site_limit, None, coarse, keep)
     } else {
         0
     };
@@ -278,6 +285,7 @@ pub fn clean_up_keeping(
                 source.largest_jump,
                 site_limit,
                 Some((source.largest_turns.as_slice(), &translated)),
+                coarse,
                 &kept,
             )
         } else {

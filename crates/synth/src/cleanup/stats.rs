@@ -89,6 +89,12 @@ pub struct SourceStats {
     /// existed, and the joints' limit is used).
     #[serde(default)]
     pub largest_point_jump: f64,
+    /// The largest distance any joint moves over [`measure::coarse_frames`] consecutive
+    /// frames of the source (a frame at 30 fps), body heights; 0 for a clip at 40 fps or less
+    /// (or read from a report written before it existed): the limit of the clean-up's evening
+    /// at that rate.
+    #[serde(default)]
+    pub largest_coarse_jump: f64,
     /// [`measure::mean_joint_speed`] of the source, body heights per second.
     pub mean_joint_speed: Option<f64>,
     /// Per joint, the largest change of its local rotation between two consecutive frames,
@@ -142,6 +148,8 @@ impl SourceStats {
                 &JointPositions::compute_with_end_sites(source, &measure::end_site_joints(source)),
                 body,
             ),
+            largest_coarse_jump: measure::coarse_frames(frame_time_secs)
+                .map_or(0.0, |frames| measure::largest_jump_over(&positions, body, frames)),
             mean_joint_speed: measure::mean_joint_speed(&positions, body, frame_time_secs),
             largest_turns: measure::largest_turns(source),
         }
