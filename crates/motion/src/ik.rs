@@ -142,6 +142,15 @@ pub enum BendHint {
 const OWN_BEND_FROM: f64 = 0.1;
 /// A chain bent at least this share as far as the solve bends it keeps its own side alone.
 const OWN_BEND_FULL: f64 = 0.5;
+/// A chain bent at least this far (the sine of the upper bone's angle off the root-end line,
+/// about 11.5 degrees) on the side opposite its [`BendHint::Hinge`] keeps its own side where
+/// [`own_bend_share`] keeps any of it: its side is no noise, and the hinge's would swing the
+/// mid joint round to the other side of the line. *Measured here*: formats/A_test at 3.5x and
+/// 4.5x, whose left knee is bent against the hinge read from the result in seconds 17-21, had
+/// its pins (goals within 0.005 body heights of the foot) swing the knee by up to 2.5 rad in
+/// frames copied from the source (distinctive windows intact 0.73 -> 1.00, coverage 0.96 ->
+/// 1.00); no 0.5x or 2x result of the quality bench moved.
+const OWN_SIDE_CLEAR: f64 = 0.2;
 
 /// How much of its own bend side and plane a chain keeps against a [`BendHint::Hinge`] when a
 /// solve bends it from `bend` to `new_bend` (each the sine of the upper bone's angle off the
@@ -242,7 +251,12 @@ pub fn solve_two_bone_with(
             let current = current_side(dir, upper_vec, end - root, l1, tiny);
             let bent = current.map_or(0.0, |(_, bent)| bent);
             let agrees = current.is_some_and(|(own, _)| own.dot(side) > 0.0);
-            let share = if agrees { own_bend_share(bent, sin_root) } else { 0.0 };
+            let share = match (agrees, own_bend_share(bent, sin_root)) {
+                (true, share) => share,
+                // Clearly bent against the hinge: its own side, not a flip to the hinge's.
+                (false, share) if bent >= OWN_SIDE_CLEAR && share > 0.0 => 1.0,
+                (false, _) => 0.0,
+            };
             (axis, side, current.map(|(own, _)| own), share)
         }),
         BendHint::Pole(_) => None,
@@ -471,6 +485,31 @@ mod tests {
         let least = (mid - root).angle_between(s.mid - root);
         let turned = s.upper.angle_between(DQuat::IDENTITY);
         assert!(turned <= least + 1e-6, "the thigh turned {turned} rad where {least} points it");
+    }
+
+    #[test]
+    fn a_chain_clearly_bent_against_its_hinge_keeps_its_own_side() {
+        // A leg bent forward (+z) by 0.3 of its thigh, its hinge saying it bends backward
+        // (about +x: +x cross down = -z). Solved towards a target a hair nearer, it keeps its
+        // knee forward instead of swinging it round to the back.
+        let (root, end) = (DVec3::ZERO, DVec3::new(0.0, -1.9, 0.0));
+        let mid = DVec3::new(0.0, -0.954, 0.3);
+        let target = DVec3::new(0.0, -1.89, 0.0);
+        let s = solve_two_bone_with(root, mid, end, target, BendHint::Hinge(DVec3::X));
+        assert!(s.reached);
+        assert!(s.mid.z > 0.25, "the knee stays forward: {}", s.mid);
+        let turned = s.upper.angle_between(DQuat::IDENTITY);
+        assert!(turned < 0.05, "the thigh turned {turned} rad");
+        // Barely bent against it, the hinge wins (see the next test).
+        let mid = DVec3::new(0.0, -0.95, 0.01);
+        let s = solve_two_bone_with(
+            root,
+            mid,
+            end,
+            DVec3::new(0.0, -1.7, 0.0),
+            BendHint::Hinge(DVec3::X),
+        );
+        assert!(s.mid.z < 0.0, "the knee bends back about its hinge: {}", s.mid);
     }
 
     #[test]

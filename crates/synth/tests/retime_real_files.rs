@@ -477,6 +477,43 @@ fn a_short_summary_keeps_the_densest_stretch_of_windows_that_fits() {
     assert!(whole as f64 >= 0.5 * windows.len() as f64, "{whole} of {}", windows.len());
 }
 
+/// formats/A_test at 3.5x: its left knee, in seconds 17-21, is bent against the knee hinge
+/// that the pins read from the result, and the pins (their goals within 0.005 body heights of
+/// the foot there, frames copied from the source) swung it round to the hinge's side, up to
+/// 2.5 rad off the source (measured here: distinctive windows intact 0.73). A leg clearly bent
+/// keeps its own side now: no joint of a protected frame turns further than 1 rad from the
+/// source's (measured: 0.60, the pins' own small corrections).
+#[test]
+fn pins_on_copied_frames_do_not_swing_a_knee_bent_against_its_hinge() {
+    let test = "pins_on_copied_frames_do_not_swing_a_knee_bent_against_its_hinge";
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
+    let motion = load(&path);
+    let result = content_at(&motion, 3.5);
+    let content = result.content.expect("a content-aware plan");
+    let protected: Vec<_> = content.plan.pieces.iter().filter(|p| p.protected).collect();
+    assert!(!protected.is_empty(), "the windows are protected");
+    // The plan counts frames of the clip without its leading reference pose, which the
+    // result plays first: try both alignments, keep the nearer.
+    let largest_turn = |offset: usize| -> f64 {
+        let mut largest = 0.0f64;
+        for piece in &protected {
+            for i in 0..piece.source.len() {
+                let (s, o) = (piece.source.start + i + offset, piece.output_start + i + offset);
+                if s >= motion.num_frames() || o >= result.motion.num_frames() {
+                    continue;
+                }
+                for joint in 1..motion.num_joints() {
+                    let (a, b) = (motion.rotation(s, joint), result.motion.rotation(o, joint));
+                    largest = largest.max(a.angle_between(b));
+                }
+            }
+        }
+        largest
+    };
+    let turned = largest_turn(0).min(largest_turn(1));
+    assert!(turned < 1.0, "a joint of a protected frame turned {turned} rad off the source");
+}
+
 /// Seconds 5-10 of the salsa clip (120 fps) at 2x: measured here, its content plan plays at
 /// 1.01 of the source's speed by the plan's estimate, but the seam polish and the clean-up
 /// bring the finished result to 0.90, further off than the content method's speed goal (0.05);
