@@ -424,6 +424,19 @@ fn a_summary_that_holds_its_windows_ranks_above_a_calmer_one_that_does_not() {
     assert_windows_whole(&motion, &content);
 }
 
+/// The whole `file` summarized by the default fit to `scale` plays at least `share` of its
+/// distinctive windows (at the synthesis rate) whole in its plan; skipped without test data.
+fn assert_summary_keeps(test: &str, file: &str, scale: f64, share: f64) {
+    let Some(path) = mosum_testdata::bvh_file(test, file) else { return };
+    let motion = load(&path);
+    let result = content_at(&motion, scale);
+    let content = result.content.expect("a content-aware plan");
+    eprintln!("relaxed: {:?}", content.relaxed);
+    let windows = windows_at_synthesis_rate(&motion);
+    let whole = whole_windows(content.plan.time_map().times(), &windows);
+    assert!(whole as f64 >= share * windows.len() as f64, "{whole} of {}", windows.len());
+}
+
 /// The whole daz clip at 0.33x (92 frames at 30 fps; its distinctive windows span 137): no
 /// plan holds all the windows and none plays near the clip's speed. The first plan found, the
 /// lead-in and calm steps at 0.45 of the speed by its estimate, had ranked above the plans
@@ -431,15 +444,12 @@ fn a_summary_that_holds_its_windows_ranks_above_a_calmer_one_that_does_not() {
 /// window at all; speeds now rank as factors (measured here: 0.82 of the windows intact).
 #[test]
 fn a_short_summary_keeps_the_windows_rather_than_a_plan_as_slow_as_they_are_fast() {
-    let test = "a_short_summary_keeps_the_windows_rather_than_a_plan_as_slow_as_they_are_fast";
-    let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_05_20_daz.bvh") else { return };
-    let motion = load(&path);
-    let result = content_at(&motion, 0.33);
-    let content = result.content.expect("a content-aware plan");
-    eprintln!("relaxed: {:?}", content.relaxed);
-    let windows = windows_at_synthesis_rate(&motion);
-    let whole = whole_windows(content.plan.time_map().times(), &windows);
-    assert!(whole as f64 >= 0.75 * windows.len() as f64, "{whole} of {}", windows.len());
+    assert_summary_keeps(
+        "a_short_summary_keeps_the_windows_rather_than_a_plan_as_slow_as_they_are_fast",
+        "dance/cmu_05_20_daz.bvh",
+        0.33,
+        0.75,
+    );
 }
 
 /// The whole salsa clip at 0.25x (76 frames at 30 fps; its distinctive windows span 142): the
@@ -449,15 +459,12 @@ fn a_short_summary_keeps_the_windows_rather_than_a_plan_as_slow_as_they_are_fast
 /// 0.74 of the windows intact instead of none.
 #[test]
 fn a_summary_far_shorter_than_its_windows_trades_some_speed_for_many_windows() {
-    let test = "a_summary_far_shorter_than_its_windows_trades_some_speed_for_many_windows";
-    let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_salsa_10.bvh") else { return };
-    let motion = load(&path);
-    let result = content_at(&motion, 0.25);
-    let content = result.content.expect("a content-aware plan");
-    eprintln!("relaxed: {:?}", content.relaxed);
-    let windows = windows_at_synthesis_rate(&motion);
-    let whole = whole_windows(content.plan.time_map().times(), &windows);
-    assert!(whole as f64 >= 0.6 * windows.len() as f64, "{whole} of {}", windows.len());
+    assert_summary_keeps(
+        "a_summary_far_shorter_than_its_windows_trades_some_speed_for_many_windows",
+        "dance/cmu_salsa_10.bvh",
+        0.25,
+        0.6,
+    );
 }
 
 /// The pirouette at 0.33x (50 frames at 30 fps; its 24 distinctive windows span 112): the
@@ -466,15 +473,12 @@ fn a_summary_far_shorter_than_its_windows_trades_some_speed_for_many_windows() {
 /// -> 0.62, joint speed 0.30 -> 1.46 of the source's: the last stretch is its calm end).
 #[test]
 fn a_short_summary_keeps_the_densest_stretch_of_windows_that_fits() {
-    let test = "a_short_summary_keeps_the_densest_stretch_of_windows_that_fits";
-    let Some(path) = mosum_testdata::bvh_file(test, "dance/pirouette.bvh") else { return };
-    let motion = load(&path);
-    let result = content_at(&motion, 0.33);
-    let content = result.content.expect("a content-aware plan");
-    eprintln!("relaxed: {:?}", content.relaxed);
-    let windows = windows_at_synthesis_rate(&motion);
-    let whole = whole_windows(content.plan.time_map().times(), &windows);
-    assert!(whole as f64 >= 0.5 * windows.len() as f64, "{whole} of {}", windows.len());
+    assert_summary_keeps(
+        "a_short_summary_keeps_the_densest_stretch_of_windows_that_fits",
+        "dance/pirouette.bvh",
+        0.33,
+        0.5,
+    );
 }
 
 /// formats/A_test at 3.5x: its left knee, in seconds 17-21, is bent against the knee hinge
