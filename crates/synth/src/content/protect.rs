@@ -361,7 +361,7 @@ mod tests {
     }
 
     #[test]
-    fn the_densest_stretch_of_windows_is_kept_where_trimming_the_ends_keeps_fewer() {
+    fn the_densest_stretch_of_windows_that_fits_is_kept() {
         // One run: sparse windows at 0 and 10 (the most distinctive), a cluster at 20..=25, a
         // window at 40: the densest stretch that fits 16 frames is the cluster.
         let mut windows: Vec<SourceWindow> = vec![window(0, 9.0), window(10, 9.0)];
