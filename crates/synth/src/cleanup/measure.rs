@@ -129,13 +129,20 @@ pub fn largest_jump(positions: &JointPositions, body: &BodyFrame) -> f64 {
 /// [`largest_jump`] over the steps from frame `first` on (the steps `first -> first + 1`, ...);
 /// 0 where there are none.
 pub fn largest_jump_from(positions: &JointPositions, body: &BodyFrame, first: usize) -> f64 {
+    largest_move(positions, first, 1) / body.body_height
+}
+
+/// The largest distance any joint moves over `span` frames (at least 1), from frame `first`
+/// on (the moves `first -> first + span`, ...), file units; 0 where there are none.
+fn largest_move(positions: &JointPositions, first: usize, span: usize) -> f64 {
+    let span = span.max(1);
     let mut largest = 0.0f64;
-    for frame in first + 1..positions.num_frames() {
-        for (a, b) in positions.frame(frame - 1).iter().zip(positions.frame(frame)) {
+    for frame in first + span..positions.num_frames() {
+        for (a, b) in positions.frame(frame - span).iter().zip(positions.frame(frame)) {
             largest = largest.max((*b - *a).length());
         }
     }
-    largest / body.body_height
+    largest
 }
 
 /// Frames of a clip at `frame_time_secs` that make one frame at [`COARSE_FPS`], where that is
@@ -156,14 +163,7 @@ pub const COARSE_FPS: f64 = 30.0;
 /// The largest distance any joint moves over `frames` consecutive frames (from every frame
 /// on), body heights; 0 where there are none.
 pub fn largest_jump_over(positions: &JointPositions, body: &BodyFrame, frames: usize) -> f64 {
-    let mut largest = 0.0f64;
-    for frame in frames.max(1)..positions.num_frames() {
-        let before = positions.frame(frame - frames.max(1));
-        for (a, b) in before.iter().zip(positions.frame(frame)) {
-            largest = largest.max((*b - *a).length());
-        }
-    }
-    largest / body.body_height
+    largest_move(positions, 0, frames) / body.body_height
 }
 
 /// Per joint, the largest change of its local rotation from one frame to the next, radians

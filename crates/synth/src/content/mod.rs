@@ -763,9 +763,9 @@ pub(crate) fn retime_content(
     let mut reference: Option<(f64, usize)> = None;
     let mut rank = |plan: &Plan| -> PlanRank {
         let whole = windows_played_whole(plan, &windows, frames);
-        let (speed, reference_whole) = *reference.get_or_insert((plan.played_speed, whole));
-        let gained = whole.saturating_sub(reference_whole) as f64 / windows.len().max(1) as f64;
-        let calm = calm_beside(plan.played_speed, speed, gained);
+        let (first_speed, first_whole) = *reference.get_or_insert((plan.played_speed, whole));
+        let gained = whole.saturating_sub(first_whole) as f64 / windows.len().max(1) as f64;
+        let calm = calm_beside(plan.played_speed, first_speed, gained);
         let intact = whole as f64 >= INTACT_GOAL * windows.len() as f64;
         (intact, calm, whole, unique_kept(plan))
     };
