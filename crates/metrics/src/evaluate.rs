@@ -101,13 +101,15 @@ pub fn evaluate(
     let matched_times: Vec<f64> = matched.iter().map(|&k| k as f64).collect();
     let order = spearman(&output_times, &matched_times);
     let (global_cost, pieces) = global.result().unwrap_or((f64::NAN, 0));
+    // The analysis measures whole-body pose distances; per joint (RMS), as every cost here.
+    let per_joint = 1.0 / (source_c.num_joints().max(1) as f64).sqrt();
     let windows: Vec<DistinctiveWindow> = distinctive
         .iter()
         .zip(matches.appearances())
         .map(|(w, (start, appearances))| DistinctiveWindow {
             start_secs: w.start_frame as f64 / fps,
             end_secs: w.end_frame as f64 / fps,
-            nearest_repeat: f64::from(w.nearest_repeat),
+            nearest_repeat: f64::from(w.nearest_repeat) * per_joint,
             best_cost: matches.source_best()[start],
             appearances,
         })

@@ -41,7 +41,8 @@ pub struct DistinctiveWindow {
     pub start_secs: f64,
     /// End in the source, seconds.
     pub end_secs: f64,
-    /// Cost to its nearest repeat inside the source (why it is distinctive), body heights.
+    /// Cost to its nearest repeat inside the source (why it is distinctive), body heights (RMS
+    /// joint distance, as `best_cost`: a near-copy counts below the intact threshold).
     pub nearest_repeat: f64,
     /// Cost of its best window in the result, body heights.
     pub best_cost: f64,

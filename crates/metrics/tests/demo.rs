@@ -151,6 +151,25 @@ fn expansions_count_appearances() {
     assert!((e.length_ratio - 2.0).abs() < 1e-12);
 }
 
+/// A distinctive window's nearest repeat is in the units of its best cost: a result made of the
+/// source's first 20 s holds no window overlapping a distinctive window that starts after 22 s,
+/// so none can match it closer than its nearest repeat inside the source, and the nearest repeat
+/// of the last windows lies within the first 20 s at least once.
+#[test]
+fn a_nearest_repeat_is_in_the_units_of_the_best_cost() {
+    let s = source();
+    let prefix: Vec<usize> = (0..600).collect();
+    let e = eval(&s, &s.select_frames(&prefix));
+    let late: Vec<_> = e.distinctive.windows.iter().filter(|w| w.start_secs >= 22.0).collect();
+    assert!(late.len() > 10, "{} late windows", late.len());
+    for w in &late {
+        assert!(w.best_cost >= w.nearest_repeat * (1.0 - 1e-4), "{w:?}");
+    }
+    let reached = late.iter().filter(|w| w.best_cost <= w.nearest_repeat * 1.01).count();
+    assert!(reached > 0, "no late window has its nearest repeat in the first 20 s: {late:?}");
+    assert!(late.iter().all(|w| w.nearest_repeat < 0.2), "RMS joint distances: {late:?}");
+}
+
 /// A root that wanders off (1 body height over the clip) raises the drift; the poses, and so
 /// coverage, are unchanged.
 #[test]
