@@ -360,7 +360,8 @@ fn eval(
 /// The issue 4 checks that a content result misses, at the metrics' rate and at the input's
 /// own (`own`, for clips compared at another), as words: at 0.5x at least 95% of the
 /// distinctive windows intact; at 2x every window found and the distinctive ones about once
-/// (mean appearances 0.95-1.1).
+/// (mean appearances 0.95-1.1; a miss names the source's own count, and is structural when
+/// that count is above the band too and the result's no higher).
 fn content_misses(
     scale: &str,
     report: &serde_json::Value,
@@ -379,7 +380,11 @@ fn content_misses(
             missed.push(format!("coverage{rate} {coverage:.3}"));
         }
         if scale == "2" && !(0.95..=1.1).contains(&appears) {
-            missed.push(format!("appears{rate} {appears:.2}"));
+            // A source that repeats its distinctive windows within the intact threshold shows
+            // them more than once in itself: above the band, a faithful copy would miss too.
+            let own = r["distinctive"]["source_mean_appearances"].as_f64().unwrap_or(1.0);
+            let why = if own > 1.1 && appears <= own { "structural: " } else { "" };
+            missed.push(format!("appears{rate} {appears:.2} ({why}the source itself {own:.2})"));
         }
     }
     missed

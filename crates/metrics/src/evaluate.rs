@@ -1,6 +1,7 @@
 //! [`evaluate`]: every metric of algorithms.md section 7 between a result R and its source S,
-//! from one scan of their frame-distance grid (GANimator, Li et al., SIGGRAPH 2022) and the
-//! physical measures of both motions.
+//! from one scan of their frame-distance grid (GANimator, Li et al., SIGGRAPH 2022), one of the
+//! source against itself (how often its distinctive windows recur there) and the physical
+//! measures of both motions.
 //!
 //! Both motions are compared at one rate: the source's, or `analysis_fps` when the source runs
 //! above `max_fps`; the result is resampled to that frame time when its own differs (keeping
@@ -27,7 +28,7 @@ use crate::warp::TimeWarp;
 /// names and parents; offsets may differ) and at least `max(window_secs, local_window_secs,
 /// min_segment_secs)` of frames at the comparison rate.
 ///
-/// Cost: O(R x S x joints) for the grid plus O((R + S) x joints) for the rest (about 0.1-0.2 s
+/// Cost: O((R + S) x S x joints) for the grids plus O((R + S) x joints) for the rest (about 0.1-0.2 s
 /// for 1140 x 2280 frames on one core). Memory: O(S x window) for the scan, and one byte per
 /// grid cell (R x S bytes at the comparison rate: 2.6 MB for 2280 x 1140, 100 MB for 10k x 10k)
 /// for the trace-back of the order path; no f32 R x S matrix or 3-D tensor is stored.
@@ -83,6 +84,14 @@ pub fn evaluate(
         global.row(t, &scan);
     }
 
+    // The same count in the source itself: the appearances a faithful copy would show.
+    let mut own =
+        WindowMatches::new(window, source_c.num_frames(), &starts, config.intact_threshold);
+    let mut own_scan = DiagonalScan::new(&source_poses, &source_poses, &[window]);
+    while own_scan.advance().is_some() {
+        own.row(&own_scan);
+    }
+
     let matched = warp.path();
     let mut physical = PhysicalMeasures::measure(
         &Measured { motion: &source_c, positions: &source_positions },
@@ -105,13 +114,14 @@ pub fn evaluate(
     let per_joint = 1.0 / (source_c.num_joints().max(1) as f64).sqrt();
     let windows: Vec<DistinctiveWindow> = distinctive
         .iter()
-        .zip(matches.appearances())
-        .map(|(w, (start, appearances))| DistinctiveWindow {
+        .zip(matches.appearances().zip(own.appearances()))
+        .map(|(w, ((start, appearances), (_, source_appearances)))| DistinctiveWindow {
             start_secs: w.start_frame as f64 / fps,
             end_secs: w.end_frame as f64 / fps,
             nearest_repeat: f64::from(w.nearest_repeat) * per_joint,
             best_cost: matches.source_best()[start],
             appearances,
+            source_appearances,
         })
         .collect();
     Ok(Evaluation {

@@ -48,6 +48,9 @@ pub struct DistinctiveWindow {
     pub best_cost: f64,
     /// Non-overlapping near-copies in the result (cost below the intact threshold).
     pub appearances: usize,
+    /// The same count in the source itself (1, or more where the source repeats the window
+    /// within the intact threshold: the appearances a faithful copy of the source shows).
+    pub source_appearances: usize,
 }
 
 /// A stretch of the source, seconds.
@@ -71,6 +74,9 @@ pub struct Distinctive {
     pub mean_appearances: Option<f64>,
     /// Most appearances of any window; 0 without windows.
     pub max_appearances: usize,
+    /// Mean appearances per window in the source itself (1 where no distinctive window has a
+    /// near-copy elsewhere in the source); `None` without windows.
+    pub source_mean_appearances: Option<f64>,
 }
 
 impl Distinctive {
@@ -81,11 +87,13 @@ impl Distinctive {
         let intact = windows.iter().filter(|w| w.appearances > 0).count() as f64 / count;
         let mean = windows.iter().map(|w| w.appearances).sum::<usize>() as f64 / count;
         let max_appearances = windows.iter().map(|w| w.appearances).max().unwrap_or(0);
+        let own = windows.iter().map(|w| w.source_appearances).sum::<usize>() as f64 / count;
         Distinctive {
             windows,
             intact: some.then_some(intact),
             mean_appearances: some.then_some(mean),
             max_appearances,
+            source_mean_appearances: some.then_some(own),
         }
     }
 }
@@ -242,10 +250,11 @@ impl Evaluation {
             [
                 "distinctive intact".into(),
                 format!(
-                    "{} (appearances mean {}, max {})",
+                    "{} (appearances mean {}, max {}; in the source itself {})",
                     opt(d.intact, 3),
                     opt(d.mean_appearances, 2),
-                    d.max_appearances
+                    d.max_appearances,
+                    opt(d.source_mean_appearances, 2)
                 ),
                 "share".into(),
                 format!(

@@ -39,6 +39,7 @@ fn identity_scores_perfectly() {
     assert_eq!(e.unique_coverage, Some(1.0));
     assert_eq!(e.distinctive.intact, Some(1.0));
     assert_eq!(e.distinctive.max_appearances, 1);
+    assert_eq!(e.distinctive.source_mean_appearances, Some(1.0));
     assert!(e.distinctive.windows.len() > 100, "{} windows", e.distinctive.windows.len());
     assert!(e.local_diversity < 1e-6, "{}", e.local_diversity);
     assert!(e.global_diversity.cost < 1e-6 && e.global_diversity.pieces == 1);
@@ -148,6 +149,7 @@ fn expansions_count_appearances() {
     let twice: Vec<usize> = (0..s.num_frames()).chain(0..s.num_frames()).collect();
     let e = eval(&s, &s.select_frames(&twice));
     assert_eq!(e.distinctive.mean_appearances, Some(2.0));
+    assert_eq!(e.distinctive.source_mean_appearances, Some(1.0));
     assert!((e.length_ratio - 2.0).abs() < 1e-12);
 }
 

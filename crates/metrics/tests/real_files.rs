@@ -1,5 +1,5 @@
-//! Metrics on CMU 05_20 (1096 frames at 120 fps, compared at 30 fps) from the shared folder;
-//! skips (and passes) when the file is absent.
+//! Metrics on CMU 05_20 (1096 frames at 120 fps, compared at 30 fps) and the CMU 12_01 walk
+//! from the shared folder; skips (and passes) when a file is absent.
 
 use mosum_metrics::{MetricsConfig, evaluate};
 use mosum_motion::Motion;
@@ -53,4 +53,31 @@ fn another_dance_covers_nothing() {
     let reversed: Vec<usize> = (0..source.num_frames()).rev().collect();
     let e = evaluate(&source, &source.select_frames(&reversed), &MetricsConfig::default()).unwrap();
     assert!(e.order.unwrap() < -0.9, "{:?}", e.order);
+}
+
+/// A walk repeats its gait cycle, so its "distinctive" windows lie about as far from their
+/// nearest repeat as the intact threshold (0.014-0.016 bh against 0.015): the walk compared
+/// with itself shows them 1.5 times each, and an expansion is measured against that count.
+#[test]
+fn a_walk_shows_its_distinctive_windows_more_than_once_in_itself() {
+    let Some(source) = load("cmu/cmu_12_01_walk.bvh") else { return };
+    let config = MetricsConfig::default();
+    let same = evaluate(&source, &source, &config).unwrap();
+    let d = &same.distinctive;
+    for w in &d.windows {
+        assert_eq!(w.appearances, w.source_appearances, "{w:?}");
+        if w.nearest_repeat < config.intact_threshold {
+            assert!(w.source_appearances >= 2, "{w:?}");
+        }
+    }
+    let own = d.source_mean_appearances.unwrap();
+    assert!(own > 1.2, "{own}");
+    assert_eq!(d.mean_appearances, Some(own));
+    // Played twice in a row: every window shows twice as often as in the source.
+    let twice: Vec<usize> = (0..source.num_frames()).chain(0..source.num_frames()).collect();
+    let e = evaluate(&source, &source.select_frames(&twice), &config).unwrap();
+    for w in &e.distinctive.windows {
+        assert!(w.appearances >= 2 * w.source_appearances - 1, "{w:?}");
+    }
+    assert_eq!(e.distinctive.source_mean_appearances, Some(own));
 }
