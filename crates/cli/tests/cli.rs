@@ -590,3 +590,25 @@ fn a_walking_quadruped_retimes_on_its_own_floor() {
         }
     }
 }
+
+/// A summary too short for the demo's unique figures says which it cut, unless asked to be
+/// quiet; one that holds them says nothing.
+#[test]
+fn fit_warns_of_unique_segments_it_could_not_play_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let fit = |scale: &str, quiet: bool| {
+        let mut args = vec!["fit", "--demo", "--scale", scale, "-o", "out.bvh", "--force"];
+        if quiet {
+            args.push("--quiet");
+        }
+        let out = mosum(&args, dir.path());
+        assert_eq!(code(&out), 0, "{}", stderr(&out));
+        stderr(&out)
+    };
+    let short = fit("0.2", false);
+    assert!(short.contains("warning: demo: ") && short.contains(" of the 3 unique segments"));
+    assert!(short.contains("the result 7.60 s) not played whole: "), "{short}");
+    assert_eq!(fit("0.2", true), "");
+    let held = fit("0.4", false);
+    assert!(!held.contains("warning"), "{held}");
+}

@@ -103,3 +103,29 @@ fn every_length_is_exact() {
         assert_eq!(result.motion.frame_time_secs(), demo.motion.frame_time_secs());
     }
 }
+
+/// The report says which unique segments the result plays whole, as the result's time map
+/// shows: all of them at 40%; at 20% (7.6 s for 11 s of figures) not all, and the shortfall
+/// sentence names the ones it cut, in seconds.
+#[test]
+fn the_report_says_which_unique_segments_are_played_whole() {
+    for (scale, all_kept) in [(0.4, true), (0.2, false)] {
+        let (demo, result) = run(scale);
+        let content = result.content.as_ref().expect("a content report");
+        assert!(!content.unique_segments.is_empty());
+        let times = result.time_map.times();
+        for s in &content.unique_segments {
+            let whole = plays(times, s.frames.clone()).iter().all(|&c| c > 0);
+            assert_eq!(s.kept, whole, "scale {scale}: {s:?}");
+        }
+        let fps = demo.motion.fps();
+        let shortfall = content.shortfall(fps, result.motion.duration_secs());
+        assert_eq!(content.unique_segments.iter().all(|s| s.kept), all_kept, "scale {scale}");
+        assert_eq!(shortfall.is_none(), all_kept, "scale {scale}: {shortfall:?}");
+        if let Some(sentence) = shortfall {
+            let cut = content.unique_segments.iter().find(|s| !s.kept).unwrap();
+            let start = format!("{:.2}-", cut.frames.start as f64 / fps);
+            assert!(sentence.contains(&start) && sentence.contains("7.60 s"), "{sentence}");
+        }
+    }
+}

@@ -85,7 +85,7 @@ fn process(
             external_polish: Default::default(),
         };
         let (_, frames) =
-            fit_one(&mut loaded, &config, codebook, &plan, &ProgressBar::hidden(), false)?;
+            fit_one(&mut loaded, &config, codebook, &plan, &ProgressBar::hidden(), false, ui)?;
         Ok((loaded.motion.num_frames(), frames))
     };
     // A bug must not stop the other files: a panic is reported as this file's failure.

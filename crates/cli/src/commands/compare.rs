@@ -19,7 +19,8 @@ use crate::args::{CompareArgs, MethodArg};
 use crate::commands::Ui;
 use crate::commands::analyze::read_codebook;
 use crate::commands::fit::{
-    method_config, progress_bar, retime_config, retime_with_bar, target, to_input_layout,
+    method_config, progress_bar, retime_config, retime_with_bar, settled_for, target,
+    to_input_layout,
 };
 use crate::input::{Loaded, load};
 use crate::output::OutputPlan;
@@ -75,7 +76,8 @@ fn builtin_runners<'a>(
         let name = config.method.name();
         runners.push(Runner::new(name, move |loaded: &Loaded, bar: &ProgressBar| {
             let retimed = retime_with_bar(loaded, &config, codebook, bar)?;
-            let note = retimed.fallback.as_ref().map(|reason| format!("used {reason}"));
+            let settled = settled_for(&retimed, loaded.motion.fps());
+            let note = (!settled.is_empty()).then(|| settled.join("; "));
             Ok(Produced { motion: retimed.motion, copies: retimed.copies, note })
         }));
     }

@@ -32,8 +32,9 @@ use crate::output::OutputPlan;
 /// daz (5,000 at 30 fps) against their 2x expansion, 50 M cells, took 5 s.
 const REPORT_EVAL_MAX_CELLS: f64 = 16e6;
 
-/// Retimes one loaded motion and writes it through `plan`; returns the run's report record and
-/// the number of frames written. With `measure`, the record's `eval` holds the written file
+/// Retimes one loaded motion and writes it through `plan`, warning through `ui` (above `bar`)
+/// of what it settled for ([`settled_for`]); returns the run's report record and the number of
+/// frames written. With `measure`, the record's `eval` holds the written file
 /// measured against the input as `mosum eval --json` measures it.
 pub(crate) fn fit_one(
     loaded: &mut Loaded,
@@ -42,9 +43,13 @@ pub(crate) fn fit_one(
     plan: &OutputPlan,
     bar: &ProgressBar,
     measure: bool,
+    ui: &Ui,
 ) -> Result<(serde_json::Value, usize)> {
     let run_started = Instant::now();
     let retimed = retime_in_place_with_bar(loaded, config, codebook, bar)?;
+    for warning in settled_for(&retimed, loaded.motion.fps()) {
+        bar.suspend(|| ui.warn(&format!("{}: {warning}", loaded.name)));
+    }
     let layout_started = Instant::now();
     let bytes = to_input_layout(loaded, &retimed.motion, &retimed.copies)?;
     let layout_secs = layout_started.elapsed().as_secs_f64();
@@ -109,7 +114,7 @@ fn evaluation(loaded: &Loaded, bytes: &[u8]) -> serde_json::Value {
     }
 }
 
-/// Retimes one loaded motion, driving `bar` and warning (above it) when the method fell back.
+/// Retimes one loaded motion, driving `bar`.
 pub(crate) fn retime_with_bar(
     loaded: &Loaded,
     config: &RetimeConfig,
@@ -135,7 +140,7 @@ fn retime_in_place_with_bar(
     with_bar(&loaded.name, bar, run)
 }
 
-/// Runs `run` with progress on `bar`, naming `name` in its error and in a fallback's warning.
+/// Runs `run` with progress on `bar`, naming `name` in its error.
 fn with_bar(
     name: &str,
     bar: &ProgressBar,
@@ -146,10 +151,17 @@ fn with_bar(
         bar.set_position((p.fraction * 1000.0) as u64);
     })
     .with_context(|| format!("{name}: cannot retime"))?;
-    if let Some(reason) = &retimed.fallback {
-        bar.suspend(|| eprintln!("warning: {name}: used {reason}"));
-    }
     Ok(retimed)
+}
+
+/// What a run had to settle for, as sentences for the user: the method it fell back to, and
+/// the unique segments a content result does not play whole (seconds of a clip at
+/// `input_fps`).
+pub(crate) fn settled_for(retimed: &Retimed, input_fps: f64) -> Vec<String> {
+    let fallback = retimed.fallback.as_ref().map(|reason| format!("used {reason}"));
+    let result_secs = retimed.motion.duration_secs();
+    let cut = retimed.content.as_ref().and_then(|c| c.shortfall(input_fps, result_secs));
+    fallback.into_iter().chain(cut).collect()
 }
 
 /// A result as BVH text in the input's own layout (skeleton, channel lists, frame time);
@@ -350,7 +362,7 @@ pub(crate) fn run(args: &FitArgs, ui: &Ui) -> Result<()> {
         let bar = progress_bar(ui, method.name());
         let measure = report_out.is_some();
         let (record, frames) =
-            fit_one(&mut loaded, &config, codebook.as_ref(), plan, &bar, measure)?;
+            fit_one(&mut loaded, &config, codebook.as_ref(), plan, &bar, measure, ui)?;
         bar.finish_and_clear();
         ui.note(&format!(
             "wrote {} ({} -> {} frames, {:.2} s -> {:.2} s, method {}, seed {})",

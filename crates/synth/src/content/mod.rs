@@ -135,6 +135,67 @@ pub struct ContentReport {
     pub plan: Plan,
     /// Polish statistics, when it ran.
     pub polish: Option<PatchStats>,
+    /// `unique_segments` in frames of the synthesis rate, the plan's frames.
+    #[serde(skip)]
+    pub(crate) unique_frames: Vec<Range<usize>>,
+}
+
+impl ContentReport {
+    /// The report of another `plan` of the same analysis: its `relaxed` list and `polish`, and
+    /// whether it keeps each unique segment.
+    pub(crate) fn for_plan(
+        &self,
+        plan: Plan,
+        relaxed: Vec<String>,
+        polish: Option<PatchStats>,
+    ) -> ContentReport {
+        let played = played_frames(&plan);
+        let unique_segments = self
+            .unique_segments
+            .iter()
+            .zip(&self.unique_frames)
+            .map(|(outcome, frames)| ProtectedOutcome {
+                kept: frames.clone().all(|f| played.get(f).copied().unwrap_or(false)),
+                ..outcome.clone()
+            })
+            .collect();
+        ContentReport { unique_segments, relaxed, plan, polish, ..self.clone() }
+    }
+
+    /// The unique segments that the result (`result_secs` long) does not play whole, as a
+    /// sentence for the user (seconds of a clip at `input_fps`); `None` when it plays every one
+    /// whole.
+    pub fn shortfall(&self, input_fps: f64, result_secs: f64) -> Option<String> {
+        let secs = |frame: usize| frame as f64 / input_fps;
+        let cut: Vec<String> = self
+            .unique_segments
+            .iter()
+            .filter(|s| !s.kept)
+            .map(|s| format!("{:.2}-{:.2} s", secs(s.frames.start), secs(s.frames.end)))
+            .collect();
+        let total: f64 = self.unique_segments.iter().map(|s| secs(s.frames.len())).sum();
+        (!cut.is_empty()).then(|| {
+            format!(
+                "{} of the {} unique segments ({total:.2} s together, the result {result_secs:.2} \
+                 s) not played whole: {}",
+                cut.len(),
+                self.unique_segments.len(),
+                cut.join(", ")
+            )
+        })
+    }
+}
+
+/// Per source frame of `plan` (synthesis rate): whether the plan plays it (a frame counts where
+/// an output frame's source time rounds to it).
+fn played_frames(plan: &Plan) -> Vec<bool> {
+    let mut played = vec![false; plan.source_frames];
+    for t in plan.time_map().times() {
+        if let Some(slot) = played.get_mut(t.round().max(0.0) as usize) {
+            *slot = true;
+        }
+    }
+    played
 }
 
 /// A content-aware result at the synthesis rate.
@@ -1034,28 +1095,26 @@ pub(crate) fn retime_content(
     let times = plan.time_map();
     progress(Progress { stage: "clean-up", fraction: 0.9 });
     let scale = input_fps / fps;
-    let unique_segments = timeline
-        .segments
+    let unique: Vec<_> =
+        timeline.segments.iter().filter(|s| s.kind == SegmentLabel::Unique).collect();
+    let unique_segments = unique
         .iter()
-        .filter(|s| s.kind == SegmentLabel::Unique)
-        .map(|s| {
-            let range = s.start_frame..s.end_frame;
-            let kept = range.clone().all(|f| times.times().iter().any(|t| t.round() as usize == f));
-            ProtectedOutcome {
-                frames: (s.start_frame as f64 * scale).round() as usize
-                    ..(s.end_frame as f64 * scale).round() as usize,
-                score: s.score,
-                kept,
-            }
+        .map(|s| ProtectedOutcome {
+            frames: (s.start_frame as f64 * scale).round() as usize
+                ..(s.end_frame as f64 * scale).round() as usize,
+            score: s.score,
+            kept: false,
         })
         .collect();
-    let report = ContentReport {
+    let analysed = ContentReport {
         unique_segments,
         distinctive_windows: windows.len(),
-        relaxed: failures,
-        plan,
-        polish,
+        relaxed: Vec::new(),
+        plan: plan.clone(),
+        polish: None,
+        unique_frames: unique.iter().map(|s| s.start_frame..s.end_frame).collect(),
     };
+    let report = analysed.for_plan(plan, failures, polish);
     Ok(ContentResult { motion: result, contacts, time_map: times, report, other_plans })
 }
 

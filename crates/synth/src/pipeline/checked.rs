@@ -92,8 +92,7 @@ pub(super) fn content_checked(
             relaxed.push(other.relaxed.clone());
             let name = format!("{} ({})", speed_check::CONTENT_OVERLAP_NAME, other.relaxed);
             let polish = polished.patch_stats.clone();
-            polished.content =
-                Some(ContentReport { plan: other.plan.clone(), relaxed, polish, ..report.clone() });
+            polished.content = Some(report.for_plan(other.plan.clone(), relaxed, polish));
             let finished = post.finish(&polished, None)?;
             Ok((meter.measure(&name, &finished.output, &finished.cleanup), polished, finished))
         };

@@ -596,7 +596,7 @@ fn finish(
         target_frames,
         pieces: built.pieces,
         cuts: built.cuts,
-        message: protection.message(target_frames),
+        message: protection.message(target_frames, context.fps),
         segments: protection.segments,
         common_speed: built.common_speed,
         replay_cap,

@@ -207,19 +207,23 @@ impl Protection {
             if kept { SegmentFate::Kept } else { SegmentFate::DroppedForLength };
     }
 
-    /// A message naming the dropped segments, if any.
-    pub(crate) fn message(&self, target_frames: usize) -> Option<String> {
+    /// A message naming the dropped segments, if any, in seconds of a clip at `fps` (the
+    /// frames of a plan are at the synthesis rate, not always the input's).
+    pub(crate) fn message(&self, target_frames: usize, fps: f64) -> Option<String> {
+        let secs = |frame: usize| frame as f64 / fps;
         let dropped: Vec<String> = self
             .segments
             .iter()
             .filter(|s| s.fate == SegmentFate::DroppedForLength)
-            .map(|s| format!("{}..{} (score {:.2})", s.range.start, s.range.end, s.score))
+            .map(|s| format!("{:.2}-{:.2} s", secs(s.range.start), secs(s.range.end)))
             .collect();
         (!dropped.is_empty()).then(|| {
             format!(
-                "{target_frames} frames cannot hold all {} unique segments; dropped the least \
+                "{:.2} s cannot hold all {} unique segments; dropped {} of them, the least \
                  unique: {}",
+                secs(target_frames),
                 self.segments.len(),
+                dropped.len(),
                 dropped.join(", ")
             )
         })

@@ -244,7 +244,11 @@ fn too_short_target_drops_the_least_unique_segment_first_and_says_so() {
     let fates: Vec<SegmentFate> = p.segments.iter().map(|s| s.fate).collect();
     assert_eq!(fates, [SegmentFate::Kept, SegmentFate::DroppedForLength, SegmentFate::Kept]);
     let message = p.message.as_deref().unwrap();
-    assert!(message.contains("570..660"), "{message}");
+    // The demo runs at 30 fps: the jump is 19.00-22.00 s.
+    assert!(
+        message.contains("dropped 1 of them") && message.contains("19.00-22.00 s"),
+        "{message}"
+    );
     let counts = times_shown(&p, f.motion.num_frames());
     assert!((570..660).all(|i| counts[i] == 0));
     assert!((270..390).chain(870..990).all(|i| counts[i] == 1));
