@@ -54,9 +54,9 @@ use crate::runs::runs_where;
 pub(crate) struct Leg {
     chain: TwoBoneChain,
     /// Index of the ankle in [`FootJoints::joints`].
-    ankle: usize,
+    pub(super) ankle: usize,
     /// Index of the toe in [`FootJoints::joints`].
-    toe: Option<usize>,
+    pub(super) toe: Option<usize>,
 }
 
 /// The legs that can be pinned, and how many foot joints cannot.
@@ -111,6 +111,38 @@ pub(crate) fn legs(skeleton: &Skeleton, feet: &FootJoints) -> (Vec<Leg>, usize) 
 /// frame (longer eases for larger corrections, so that the pop guard need not undo them).
 const PIN_STEP_SHARE: f64 = 0.5;
 
+/// What the pins may add to a foot in one frame, from the source: its largest frame step and
+/// its joints' largest turns.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct StepLimits<'a> {
+    /// The source's largest frame step of any joint, file units.
+    pub(crate) step: f64,
+    /// Per joint, the source's largest change of local rotation in one frame, radians (empty:
+    /// no turn is watched).
+    pub(crate) turns: &'a [f64],
+    /// The least turn per frame a joint is allowed, radians
+    /// ([`super::measure::turn_floor`]).
+    pub(crate) turn_floor: f64,
+}
+
+impl StepLimits<'_> {
+    /// How far the ankle `joint` may turn in one frame, radians; infinite when not watched.
+    fn turn(&self, joint: usize) -> f64 {
+        self.turns.get(joint).map_or(f64::INFINITY, |&t| t.max(self.turn_floor))
+    }
+}
+
+/// The other joint of a foot (the toe of an ankle, the ankle of a toe), whose move between two
+/// kept frames of a run the foot's own move keeps pace with, and the foot's turn budget.
+#[derive(Clone, Copy, Debug)]
+struct Partner<'a> {
+    /// The other joint's pinned positions ([`Pins::inside`] of its first pass): where it
+    /// stands at its kept frames.
+    inside: &'a [Option<DVec3>],
+    /// How far the foot may turn in one frame (the ankle's [`StepLimits::turn`]), radians.
+    turn: f64,
+}
+
 /// Per frame, the eased pin of one foot joint.
 #[derive(Clone, Debug)]
 struct Pins {
@@ -148,23 +180,27 @@ fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
 /// `slide_cap` (file units per frame), then slowed to it; a run that overlaps kept frames leaves
 /// those where they are and pins its other frames to where the foot is at the kept frame of
 /// the run before them, or after them where none is before; between two, the foot moves from
-/// the one place to the other about the middle, no faster than `largest_step` (the source's
-/// largest frame step, file units) where 2 to `ease_frames + 1` frames allow. Any other run is
-/// pinned to its mean position. The ease into and out of a run lasts `ease_frames`, longer for
-/// a correction that would otherwise step further than [`PIN_STEP_SHARE`] of `largest_step` in
-/// one frame.
+/// the one place to the other about the middle, no faster than the source's largest frame step
+/// (`limits.step`) where 2 to `ease_frames + 1` frames allow, and, with a `partner`, as slowly
+/// as the larger move of the two joints needs and the foot's turn between the two places
+/// allows (so both joints move together and the foot turns no faster than the source's
+/// largest turn of its ankle). Any other run is pinned to its mean position. The ease into and
+/// out of a run lasts `ease_frames`, longer for a correction that would otherwise step further
+/// than [`PIN_STEP_SHARE`] of `limits.step` in one frame.
 #[allow(clippy::too_many_arguments)]
 fn pins(
     positions: &JointPositions,
     joint: usize,
+    partner: Option<Partner<'_>>,
     runs: &[(usize, usize)],
     body: &BodyFrame,
     floor: f64,
     ease_frames: usize,
     keep: &[bool],
     slide_cap: Option<f64>,
-    largest_step: f64,
+    limits: &StepLimits<'_>,
 ) -> (Pins, usize) {
+    let largest_step = limits.step;
     let step_budget = PIN_STEP_SHARE * largest_step;
     let n = positions.num_frames();
     let mut weight = vec![0.0; n];
@@ -227,14 +263,12 @@ fn pins(
                     // 1.48 times the source's, from 1.09).
                     (Some(p), Some(n)) if n > p => {
                         let (from, to) = (at(p), at(n));
-                        // The cubic ease's steepest step is 1.5 / width of the move.
-                        let needed = if largest_step > 0.0 {
-                            1.5 * (to - from).length() / largest_step
-                        } else {
-                            f64::INFINITY
-                        };
-                        let width = needed.ceil().clamp(2.0, (ease_frames + 1).max(2) as f64);
-                        let width = width.min((n - p) as f64);
+                        let other =
+                            partner.and_then(|o| Some((o.inside[p]?, o.inside[n]?, o.turn)));
+                        let width = gap_width(largest_step, (from, to), other)
+                            .clamp(2.0, (ease_frames + 1).max(2) as f64)
+                            .max(foot_turn_width((from, to), other))
+                            .min((n - p) as f64);
                         let x = (frame as f64 - (p + n) as f64 / 2.0) / width + 0.5;
                         to + (from - to) * ease(x)
                     }
@@ -278,6 +312,33 @@ fn pins(
         }
     }
     (Pins { weight, inside, offset }, pinned)
+}
+
+/// Frames the move of a foot joint from `from` (at one kept frame) to `to` (at the next) needs so
+/// that the cubic ease (steepest step 1.5 / width of the move) steps no further than the
+/// source's largest frame step `largest_step`; with the `other` joint of the foot (where it
+/// stands at the two kept frames, and the foot's turn budget), the larger of the two joints'
+/// moves counts, so both take the same frames. Infinite without a step.
+fn gap_width(
+    largest_step: f64,
+    (from, to): (DVec3, DVec3),
+    other: Option<(DVec3, DVec3, f64)>,
+) -> f64 {
+    let other = other.map_or(0.0, |(a, b, _)| (b - a).length());
+    if largest_step > 0.0 {
+        (1.5 * (to - from).length().max(other) / largest_step).ceil()
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Frames the foot needs to turn from its direction at one kept frame (from the joint at
+/// `from` to the `other` joint there) to the one at the next with the cubic ease no faster
+/// than the turn budget; 0 without the other joint.
+fn foot_turn_width((from, to): (DVec3, DVec3), other: Option<(DVec3, DVec3, f64)>) -> f64 {
+    let Some((other_from, other_to, turn)) = other else { return 0.0 };
+    let angle = (other_from - from).angle_between(other_to - to);
+    if angle.is_finite() && turn > 0.0 { (1.5 * angle / turn).ceil() } else { 0.0 }
 }
 
 /// [`capped_wander`] on each stretch of `frames` (the kept frames of one contact run, sorted)
@@ -363,8 +424,8 @@ pub(crate) struct PinOutcome {
 }
 
 /// Pins every contact run of the pinnable legs, except runs that lie wholly inside frames
-/// marked in `keep` (one entry per frame, or empty); `largest_step` is the source's largest
-/// frame step of any joint (file units), which bounds the steps that the pins add.
+/// marked in `keep` (one entry per frame, or empty); `limits` (the source's largest frame step
+/// and turns) bound the steps and turns that the pins add.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn pin(
     motion: &mut Motion,
@@ -376,31 +437,38 @@ pub(crate) fn pin(
     ease_frames: usize,
     keep: &[bool],
     slide_cap: Option<f64>,
-    largest_step: f64,
+    limits: &StepLimits<'_>,
 ) -> PinOutcome {
     let positions = JointPositions::compute(motion);
     let mut outcome = PinOutcome::default();
     let mut leg_pins = Vec::with_capacity(legs.len());
     for leg in legs {
-        let mut make = |foot: usize| {
-            let foot_runs = runs(contacts, foot);
-            let joint = feet.joints[foot].joint;
-            let (pins, pinned) = pins(
+        let turn = limits.turn(feet.joints[leg.ankle].joint);
+        let make = |foot: usize, partner: Option<Partner<'_>>| {
+            pins(
                 &positions,
-                joint,
-                &foot_runs,
+                feet.joints[foot].joint,
+                partner,
+                &runs(contacts, foot),
                 body,
                 floors[foot],
                 ease_frames,
                 keep,
                 slide_cap,
-                largest_step,
-            );
-            outcome.runs += pinned;
-            pins
+                limits,
+            )
         };
-        let ankle = make(leg.ankle);
-        let toe = leg.toe.map(&mut make);
+        // A foot with a toe: each joint's pins again with the other's (where both stand at
+        // their kept frames), so that they move together between kept stretches.
+        let (mut ankle, pinned) = make(leg.ankle, None);
+        outcome.runs += pinned;
+        let toe = leg.toe.map(|t| {
+            let (first, pinned) = make(t, None);
+            outcome.runs += pinned;
+            let toe = make(t, Some(Partner { inside: &ankle.inside, turn })).0;
+            ankle = make(leg.ankle, Some(Partner { inside: &first.inside, turn })).0;
+            toe
+        });
         leg_pins.push((ankle, toe));
     }
     let tiny = 1e-9 * body.body_height;

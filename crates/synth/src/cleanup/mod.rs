@@ -266,7 +266,11 @@ pub fn clean_up_keeping(
             ease_frames,
             &kept,
             source.foot_sliding.map(|s| s * body.body_height * result.frame_time_secs()),
-            source.largest_jump * body.body_height,
+            &feet::StepLimits {
+                step: source.largest_jump * body.body_height,
+                turns: &source.largest_turns,
+                turn_floor: measure::turn_floor(result.frame_time_secs()),
+            },
         );
     }
     let frames_lifted = if config.keep_above_floor {

@@ -534,6 +534,56 @@ fn a_foot_between_kept_stretches_moves_over_the_ease_not_in_one_frame() {
     }
 }
 
+/// The same with the body turned 0.6 rad about up across the gap: the feet at the two kept
+/// stretches point apart, and the pinned foot turns from the one direction to the other no
+/// faster than its ankle's largest turn in the source (taken as 0.02 rad per frame, below the
+/// 1 rad/s floor, so the floor holds; *measured here*, cmu/002_05's first 7 s at 2x: a foot
+/// pinned through a 9 s gap turned 0.65 rad in 4 frames at 60 fps, 2.5 times the source's
+/// largest, because the move's frames counted only its steps).
+#[test]
+fn a_foot_between_kept_stretches_turns_no_faster_than_its_source() {
+    let mut setup = Setup::demo();
+    setup.stats.largest_turns = vec![0.02; setup.motion.num_joints()];
+    let n = setup.motion.num_frames();
+    let (gap_start, gap_end) = (300, 420);
+    let up = setup.body.up.unit();
+    let mut result = setup.motion.clone();
+    for frame in 0..n {
+        let x = ((frame as f64 - gap_start as f64) / (gap_end - gap_start) as f64).clamp(0.0, 1.0);
+        let turn = DQuat::from_axis_angle(up, 0.6 * x * x * (3.0 - 2.0 * x));
+        result.set_rotation(frame, 0, turn * setup.motion.rotation(frame, 0));
+    }
+    let feet = setup.feet.joints.len();
+    let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
+    let keep: Vec<bool> = (0..n).map(|f| !(gap_start..gap_end).contains(&f)).collect();
+    let config = CleanupConfig {
+        translation: TranslationMode::Off,
+        even_pops: false,
+        guard_pops: false,
+        ..CleanupConfig::default()
+    };
+    let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
+    clean_up_keeping(&mut result, &contacts, body, feet_joints, stats, &config, &keep).unwrap();
+    let after = JointPositions::compute(&result);
+    let (legs, _) = feet::legs(result.skeleton(), feet_joints);
+    let floor = measure::turn_floor(result.frame_time_secs());
+    let mut checked = 0;
+    for leg in &legs {
+        let Some(toe) = leg.toe else { continue };
+        let (ankle, toe) = (feet_joints.joints[leg.ankle].joint, feet_joints.joints[toe].joint);
+        let direction = |f: usize| after.at(f, toe) - after.at(f, ankle);
+        let apart = direction(gap_start - 1).angle_between(direction(gap_end));
+        assert!(apart > 0.3, "the feet point apart: {apart} rad");
+        let fastest = (gap_start..=gap_end)
+            .map(|f| direction(f - 1).angle_between(direction(f)))
+            .fold(0.0, f64::max);
+        let allowed = stats.largest_turns[ankle].max(floor);
+        assert!(fastest <= 1.1 * allowed, "ankle {ankle}: {fastest} rad against {allowed}");
+        checked += 1;
+    }
+    assert!(checked >= 2, "{checked} feet with toes");
+}
+
 /// A locomotion summary that cut the source's turn away and walks on out of its range is held
 /// inside it (the soft clamp's 1.1x).
 #[test]
