@@ -29,10 +29,13 @@
 //! weight rises it turns about `G` (at the foot's length) towards the ankle's goal. Inside a
 //! toe run the toe thus stands exactly at its target (and the ankle, inside its own run too,
 //! stands still at the foot's length from it, towards its target); inside an ankle run without
-//! the toe's, the ankle stands at its target. The foot then turns by the smallest rotation
-//! that points the toe at `G`. So a foot flat on the floor keeps its orientation and both
-//! joints stand still, a heel that lifts pivots about the planted toe, and
-//! outside contacts nothing changes. The foot's world rotation is passed to the IK
+//! the toe's, the ankle stands at its target. Where the body turns so far over the foot that
+//! the foot would point more than [`MAX_FOOT_TWIST`] away from the direction the body gives
+//! it, the ankle pivots about the toe's goal until it is within that. The foot then turns by
+//! the smallest rotation that points the toe at `G`. So a foot flat on the floor keeps its
+//! orientation and both joints stand still, a heel that lifts pivots about the planted toe, a
+//! body that turns over its planted foot turns the foot about its toe, and outside contacts
+//! nothing changes. The foot's world rotation is passed to the IK
 //! ([`EndOrientation::World`]), so the toe does not turn with the shin.
 //!
 //! # Knees
@@ -512,6 +515,7 @@ pub(crate) fn pin(
                     } else {
                         keep
                     };
+                    let goal = pivoted(g, goal, o - a);
                     let turn = DQuat::from_rotation_arc_checked(o - a, g - goal);
                     (goal, (turn * foot_rotation).normalize())
                 }
@@ -621,6 +625,32 @@ fn bend(world: &Pose, chain: &TwoBoneChain) -> Option<DVec3> {
     let line = (foot - root).try_normalize()?;
     let offset = (knee - root) - line * line.dot(knee - root);
     (offset.length() > 1e-3 * (knee - root).length()).then_some(offset)
+}
+
+/// Largest angle (radians) between a pinned foot's direction (ankle to toe) and the one the
+/// result gives it before the pins: beyond it the foot pivots about its toe to stay within it.
+/// A body that turns further over a planted foot than a hip can twist would otherwise be
+/// held by the foot and twist the leg (*measured here*: formats/Boxing_Toes 0-10 s at 2x, a
+/// foot held 1.8 rad off its own direction turned its ankle 0.98 rad in one frame and 4.5
+/// rad back and forth over 0.2 s).
+pub(crate) const MAX_FOOT_TWIST: f64 = 0.5;
+
+/// The ankle goal `ankle` with the foot turned about the toe goal `toe` so that its direction
+/// (ankle to toe) lies within [`MAX_FOOT_TWIST`] of `current` (the result's own, before the
+/// pins); `ankle` where it already does.
+fn pivoted(toe: DVec3, ankle: DVec3, current: DVec3) -> DVec3 {
+    let pinned = toe - ankle;
+    let angle = pinned.angle_between(current);
+    if !(angle.is_finite() && angle > MAX_FOOT_TWIST) {
+        return ankle;
+    }
+    // The direction `MAX_FOOT_TWIST` from `current` on the arc towards `pinned`.
+    let axis = current.cross(pinned).normalize_or_zero();
+    if axis == DVec3::ZERO {
+        return ankle;
+    }
+    let direction = DQuat::from_axis_angle(axis, MAX_FOOT_TWIST) * current.normalize();
+    toe - direction * pinned.length()
 }
 
 /// The point at `from`'s distance from `center`, in the direction from `center` that turns

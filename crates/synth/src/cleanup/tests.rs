@@ -52,6 +52,14 @@ impl Setup {
         setup
     }
 
+    /// The demo's first pose held for as many frames as the demo has: its feet stand in
+    /// contact throughout, as the labels of the tests that mark every frame a contact say.
+    fn still() -> Setup {
+        let motion = demo(&DemoConfig::default()).motion;
+        let frames = vec![0; motion.num_frames()];
+        Setup::new(motion.select_frames(&frames))
+    }
+
     fn clean(&self, result: &mut Motion, config: &CleanupConfig) -> CleanupReport {
         clean_up(result, &self.contacts, &self.body, &self.feet, &self.stats, config).unwrap()
     }
@@ -483,13 +491,13 @@ fn far_apart_kept_stretches_of_one_contact_run_are_capped_each_on_its_own() {
     }
 }
 
-/// Two kept stretches of one contact run with a gap between them whose feet stand apart (the
-/// copies on either side of a seam): the pinned foot stays where it stands at the last kept
-/// frame, then moves to where it stands at the next about the gap's middle, over the ease's
-/// frames; pinned to the nearer stretch, it jumped the whole way in one frame.
+/// Two kept stretches of one contact run (of a still pose) with a gap between them whose feet
+/// stand apart (the copies on either side of a seam): the pinned foot stays where it stands at
+/// the last kept frame, then moves to where it stands at the next about the gap's middle, over
+/// the ease's frames; pinned to the nearer stretch, it jumped the whole way in one frame.
 #[test]
 fn a_foot_between_kept_stretches_moves_over_the_ease_not_in_one_frame() {
-    let setup = Setup::demo();
+    let setup = Setup::still();
     let n = setup.motion.num_frames();
     let height = setup.body.body_height;
     let (gap_start, gap_end) = (300, 360);
@@ -542,7 +550,7 @@ fn a_foot_between_kept_stretches_moves_over_the_ease_not_in_one_frame() {
 /// largest, because the move's frames counted only its steps).
 #[test]
 fn a_foot_between_kept_stretches_turns_no_faster_than_its_source() {
-    let mut setup = Setup::demo();
+    let mut setup = Setup::still();
     setup.stats.largest_turns = vec![0.02; setup.motion.num_joints()];
     let n = setup.motion.num_frames();
     let (gap_start, gap_end) = (300, 420);
@@ -579,6 +587,55 @@ fn a_foot_between_kept_stretches_turns_no_faster_than_its_source() {
             .fold(0.0, f64::max);
         let allowed = stats.largest_turns[ankle].max(floor);
         assert!(fastest <= 1.1 * allowed, "ankle {ankle}: {fastest} rad against {allowed}");
+        checked += 1;
+    }
+    assert!(checked >= 2, "{checked} feet with toes");
+}
+
+/// A body that turns 1.5 rad about up over its planted feet within a second (a pivot): each
+/// foot pivots about its planted toe as far as it must to stay within `MAX_FOOT_TWIST` of the
+/// direction the body gives it, instead of holding its first direction and twisting the leg.
+#[test]
+fn a_body_turning_over_a_planted_foot_pivots_it_about_the_toe() {
+    let setup = Setup::demo();
+    let n = setup.motion.num_frames();
+    let (start, end) = (300, 330);
+    let up = setup.body.up.unit();
+    let mut result = setup.motion.clone();
+    for frame in 0..n {
+        let x = ((frame as f64 - start as f64) / (end - start) as f64).clamp(0.0, 1.0);
+        let turn = DQuat::from_axis_angle(up, 1.5 * x * x * (3.0 - 2.0 * x));
+        result.set_rotation(frame, 0, turn * setup.motion.rotation(frame, 0));
+    }
+    let before = JointPositions::compute(&result);
+    let feet = setup.feet.joints.len();
+    // Both joints of every foot in contact from 0.5 s before the turn to 0.5 s after it.
+    let planted = start - 15..end + 15;
+    let labels = (0..n).flat_map(|f| vec![planted.contains(&f); feet]).collect();
+    let contacts = Contacts::from_labels(n, feet, labels).unwrap();
+    let config = CleanupConfig {
+        translation: TranslationMode::Off,
+        even_pops: false,
+        guard_pops: false,
+        ..CleanupConfig::default()
+    };
+    let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
+    clean_up(&mut result, &contacts, body, feet_joints, stats, &config).unwrap();
+    let after = JointPositions::compute(&result);
+    let (legs, _) = feet::legs(result.skeleton(), &setup.feet);
+    let mut checked = 0;
+    for leg in &legs {
+        let Some(toe) = leg.toe else { continue };
+        let (ankle, toe) = (setup.feet.joints[leg.ankle].joint, setup.feet.joints[toe].joint);
+        let direction = |p: &JointPositions, f: usize| p.at(f, toe) - p.at(f, ankle);
+        let mut widest: f64 = 0.0;
+        for f in planted.clone() {
+            widest = widest.max(direction(&after, f).angle_between(direction(&before, f)));
+            let drift = (after.at(f, toe) - after.at(planted.start, toe)).length();
+            assert!(drift < 1e-3 * setup.body.body_height, "frame {f}: toe moved {drift}");
+        }
+        assert!(widest <= feet::MAX_FOOT_TWIST + 0.02, "ankle {ankle}: {widest} rad off");
+        assert!(widest >= feet::MAX_FOOT_TWIST - 0.05, "ankle {ankle}: pivots only as needed");
         checked += 1;
     }
     assert!(checked >= 2, "{checked} feet with toes");
