@@ -13,6 +13,7 @@
 use mosum_features::BodyFrame;
 use mosum_motion::Motion;
 
+use crate::cleanup::even::MAX_RADIUS_SECS;
 use crate::cleanup::measure::{self, JointPositions};
 
 /// Largest joint move (file units) into each frame; shape (num_frames,), 0 for frame 0.
@@ -47,7 +48,8 @@ fn turn_pops(result: &Motion, original: &Motion, largest: &[f64]) -> Vec<bool> {
 
 /// Fades `result` back towards `original` (the motion before the edits being guarded; same
 /// skeleton and length) around every frame whose largest joint step exceeds
-/// `max(limit_body_heights * body height, the original's step there)` (steps of the joints and
+/// `max(limit_body_heights * body height, the original's largest step within
+/// [`MAX_RADIUS_SECS`] of it)` (steps of the joints and
 /// of the End Sites of `tips`), or where a joint turns further than `turns` allow (the
 /// source's largest turns, one per joint, or empty; see [`turn_pops`]), over `radius` frames on
 /// each side with a smooth weight; repeats up to five times, doubling the radius each time (a
@@ -68,6 +70,17 @@ pub(crate) fn guard_pops(
     let limit = limit_body_heights * body.body_height;
     let original_steps = steps(&JointPositions::compute_with_end_sites(original, tips));
     let n = result.num_frames();
+    // A step no larger than the original's largest within an evened region's reach is not a
+    // new pop: the evening spread that one over its neighbours, and fading them back would put
+    // it back (*measured here*: formats/sinusoidal at 4.5x, whose jumps the evening had brought
+    // from 2.2 to 1.1 times the source's largest, went back to 3.7 times).
+    let reach = (MAX_RADIUS_SECS / result.frame_time_secs()).round() as usize;
+    let original_near: Vec<f64> = (0..n)
+        .map(|frame| {
+            let (start, end) = (frame.saturating_sub(reach).max(1), (frame + reach).min(n - 1));
+            original_steps[start..=end].iter().copied().fold(0.0, f64::max)
+        })
+        .collect();
     let mut changed = vec![false; n];
     let mut radius = radius.max(1);
     for round in 0..5 {
@@ -79,7 +92,7 @@ pub(crate) fn guard_pops(
         let mut weights = vec![0.0f64; n];
         let mut any = false;
         for frame in 1..n {
-            let allowed = limit.max(original_steps[frame]) * (1.0 + 1e-6);
+            let allowed = limit.max(original_near[frame]) * (1.0 + 1e-6);
             if result_steps[frame] <= allowed && !turned[frame] {
                 continue;
             }
@@ -119,8 +132,8 @@ pub(crate) fn guard_pops(
 mod tests {
     use super::*;
     use mosum_features::{BodyConfig, BodyFrame};
-    use mosum_motion::DQuat;
     use mosum_motion::demo::{DemoConfig, demo};
+    use mosum_motion::{DQuat, DVec3};
 
     fn largest_step(motion: &Motion) -> f64 {
         steps(&JointPositions::compute(motion)).into_iter().fold(0.0, f64::max)
@@ -184,6 +197,34 @@ mod tests {
         let changed = guard_pops(&mut result, &original, &body, limit / bh, 5, &[leaf], &[]);
         assert!(changed > 0, "the guard sees the tip");
         assert!(largest_near(&result) <= limit * (1.0 + 1e-3) + 1e-9);
+    }
+
+    /// The original (before the edits) pops at one frame; the result has that pop spread over
+    /// ten frames (as the evening does), each step smaller than the pop but above the limit:
+    /// the guard leaves it, since fading it back would bring the pop back.
+    #[test]
+    fn a_pop_the_edits_spread_out_is_not_faded_back() {
+        let smooth = demo(&DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&smooth, &BodyConfig::default()).unwrap();
+        let bh = body.body_height;
+        let limit = largest_step(&smooth) / bh;
+        // The root jumps 20 limits at frame 400 in the original; the result moves it there over
+        // frames 395..405, 2 limits a frame.
+        let jump = DVec3::new(20.0 * limit * bh, 0.0, 0.0);
+        let shifted = |offset: &dyn Fn(usize) -> f64| {
+            let mut m = smooth.clone();
+            for frame in 0..m.num_frames() {
+                m.set_root_position(frame, smooth.root_position(frame) + jump * offset(frame));
+            }
+            m
+        };
+        let original = shifted(&|f| if f >= 400 { 1.0 } else { 0.0 });
+        let spread = shifted(&|f| ((f as f64 - 395.0) / 10.0).clamp(0.0, 1.0));
+        assert!(largest_step(&spread) > limit * bh, "the spread steps above the limit");
+        assert!(largest_step(&spread) < 0.5 * largest_step(&original));
+        let mut result = spread.clone();
+        assert_eq!(guard_pops(&mut result, &original, &body, limit, 5, &[], &[]), 0);
+        assert_eq!(result, spread);
     }
 
     #[test]
