@@ -174,10 +174,16 @@ impl ContentReport {
             .map(|s| format!("{:.2}-{:.2} s", secs(s.frames.start), secs(s.frames.end)))
             .collect();
         let total: f64 = self.unique_segments.iter().map(|s| secs(s.frames.len())).sum();
+        // What was given up, and why, is the report's `relaxed` list.
+        let why = if self.relaxed.is_empty() {
+            ""
+        } else {
+            " (--report says why, under content.relaxed)"
+        };
         (!cut.is_empty()).then(|| {
             format!(
                 "{} of the {} unique segments ({total:.2} s together, the result {result_secs:.2} \
-                 s) not played whole: {}",
+                 s) not played whole: {}{why}",
                 cut.len(),
                 self.unique_segments.len(),
                 cut.join(", ")
