@@ -85,6 +85,35 @@ fn shift_root(motion: &Motion, offset: impl Fn(usize) -> DVec3) -> Motion {
     out
 }
 
+/// The smooth step from 0 before `range` to 1 after it, `x^2 (3 - 2x)` across it.
+fn smooth_across(frame: usize, range: &std::ops::Range<usize>) -> f64 {
+    let x = ((frame as f64 - range.start as f64) / range.len() as f64).clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
+}
+
+/// Cleans `result` up with every foot in contact throughout and every frame but those of
+/// `gap` kept (copies of the source), pins only (no translation, evening or guard); returns
+/// the config used.
+fn pin_across_gap(
+    setup: &Setup,
+    result: &mut Motion,
+    gap: &std::ops::Range<usize>,
+) -> CleanupConfig {
+    let n = setup.motion.num_frames();
+    let feet = setup.feet.joints.len();
+    let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
+    let keep: Vec<bool> = (0..n).map(|f| !gap.contains(&f)).collect();
+    let config = CleanupConfig {
+        translation: TranslationMode::Off,
+        even_pops: false,
+        guard_pops: false,
+        ..CleanupConfig::default()
+    };
+    let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
+    clean_up_keeping(result, &contacts, body, feet_joints, stats, &config, &keep).unwrap();
+    config
+}
+
 /// A root wobble (planar, 0.03 body heights, 0.7 s period) and a 0.08 rad sway of the left
 /// thigh: the feet slide during contacts.
 fn with_sliding(setup: &Setup) -> Motion {
@@ -498,26 +527,15 @@ fn far_apart_kept_stretches_of_one_contact_run_are_capped_each_on_its_own() {
 #[test]
 fn a_foot_between_kept_stretches_moves_over_the_ease_not_in_one_frame() {
     let setup = Setup::still();
-    let n = setup.motion.num_frames();
     let height = setup.body.body_height;
-    let (gap_start, gap_end) = (300, 360);
+    let gap = 300..360;
+    let (gap_start, gap_end) = (gap.start, gap.end);
     // The root slides 0.15 body heights across the gap (the feet with it), smoothly.
     let apart = 0.15 * height;
-    let mut result = shift_root(&setup.motion, |frame| {
-        let x = ((frame as f64 - gap_start as f64) / (gap_end - gap_start) as f64).clamp(0.0, 1.0);
-        DVec3::new(apart * x * x * (3.0 - 2.0 * x), 0.0, 0.0)
-    });
-    let feet = setup.feet.joints.len();
-    let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
-    let keep: Vec<bool> = (0..n).map(|f| !(gap_start..gap_end).contains(&f)).collect();
-    let config = CleanupConfig {
-        translation: TranslationMode::Off,
-        even_pops: false,
-        guard_pops: false,
-        ..CleanupConfig::default()
-    };
-    let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
-    clean_up_keeping(&mut result, &contacts, body, feet_joints, stats, &config, &keep).unwrap();
+    let mut result =
+        shift_root(&setup.motion, |frame| DVec3::new(apart * smooth_across(frame, &gap), 0.0, 0.0));
+    let config = pin_across_gap(&setup, &mut result, &gap);
+    let (feet_joints, stats) = (&setup.feet, &setup.stats);
     let after = JointPositions::compute(&result);
     let ease = config.ease_frames(setup.motion.frame_time_secs()) as f64;
     for joint in feet_joints.joints.iter().map(|f| f.joint) {
@@ -552,26 +570,16 @@ fn a_foot_between_kept_stretches_moves_over_the_ease_not_in_one_frame() {
 fn a_foot_between_kept_stretches_turns_no_faster_than_its_source() {
     let mut setup = Setup::still();
     setup.stats.largest_turns = vec![0.02; setup.motion.num_joints()];
-    let n = setup.motion.num_frames();
-    let (gap_start, gap_end) = (300, 420);
+    let gap = 300..420;
+    let (gap_start, gap_end) = (gap.start, gap.end);
     let up = setup.body.up.unit();
     let mut result = setup.motion.clone();
-    for frame in 0..n {
-        let x = ((frame as f64 - gap_start as f64) / (gap_end - gap_start) as f64).clamp(0.0, 1.0);
-        let turn = DQuat::from_axis_angle(up, 0.6 * x * x * (3.0 - 2.0 * x));
+    for frame in 0..setup.motion.num_frames() {
+        let turn = DQuat::from_axis_angle(up, 0.6 * smooth_across(frame, &gap));
         result.set_rotation(frame, 0, turn * setup.motion.rotation(frame, 0));
     }
-    let feet = setup.feet.joints.len();
-    let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
-    let keep: Vec<bool> = (0..n).map(|f| !(gap_start..gap_end).contains(&f)).collect();
-    let config = CleanupConfig {
-        translation: TranslationMode::Off,
-        even_pops: false,
-        guard_pops: false,
-        ..CleanupConfig::default()
-    };
-    let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
-    clean_up_keeping(&mut result, &contacts, body, feet_joints, stats, &config, &keep).unwrap();
+    pin_across_gap(&setup, &mut result, &gap);
+    let (feet_joints, stats) = (&setup.feet, &setup.stats);
     let after = JointPositions::compute(&result);
     let (legs, _) = feet::legs(result.skeleton(), feet_joints);
     let floor = measure::turn_floor(result.frame_time_secs());
@@ -603,8 +611,7 @@ fn a_body_turning_over_a_planted_foot_pivots_it_about_the_toe() {
     let up = setup.body.up.unit();
     let mut result = setup.motion.clone();
     for frame in 0..n {
-        let x = ((frame as f64 - start as f64) / (end - start) as f64).clamp(0.0, 1.0);
-        let turn = DQuat::from_axis_angle(up, 1.5 * x * x * (3.0 - 2.0 * x));
+        let turn = DQuat::from_axis_angle(up, 1.5 * smooth_across(frame, &(start..end)));
         result.set_rotation(frame, 0, turn * setup.motion.rotation(frame, 0));
     }
     let before = JointPositions::compute(&result);
