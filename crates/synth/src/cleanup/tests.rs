@@ -91,6 +91,28 @@ fn smooth_across(frame: usize, range: &std::ops::Range<usize>) -> f64 {
     x * x * (3.0 - 2.0 * x)
 }
 
+/// The setup's motion with its root turned about up by `angle` radians, smoothly across
+/// `range` ([`smooth_across`]).
+fn turned_root(setup: &Setup, range: &std::ops::Range<usize>, angle: f64) -> Motion {
+    let up = setup.body.up.unit();
+    let mut out = setup.motion.clone();
+    for frame in 0..out.num_frames() {
+        let turn = DQuat::from_axis_angle(up, angle * smooth_across(frame, range));
+        out.set_rotation(frame, 0, turn * setup.motion.rotation(frame, 0));
+    }
+    out
+}
+
+/// The clean-up with its foot pins alone (no translation control, evening or guard).
+fn pins_only() -> CleanupConfig {
+    CleanupConfig {
+        translation: TranslationMode::Off,
+        even_pops: false,
+        guard_pops: false,
+        ..CleanupConfig::default()
+    }
+}
+
 /// Cleans `result` up with every foot in contact throughout and every frame but those of
 /// `gap` kept (copies of the source), pins only (no translation, evening or guard); returns
 /// the config used.
@@ -103,12 +125,7 @@ fn pin_across_gap(
     let feet = setup.feet.joints.len();
     let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
     let keep: Vec<bool> = (0..n).map(|f| !gap.contains(&f)).collect();
-    let config = CleanupConfig {
-        translation: TranslationMode::Off,
-        even_pops: false,
-        guard_pops: false,
-        ..CleanupConfig::default()
-    };
+    let config = pins_only();
     let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
     clean_up_keeping(result, &contacts, body, feet_joints, stats, &config, &keep).unwrap();
     config
@@ -572,12 +589,7 @@ fn a_foot_between_kept_stretches_turns_no_faster_than_its_source() {
     setup.stats.largest_turns = vec![0.02; setup.motion.num_joints()];
     let gap = 300..420;
     let (gap_start, gap_end) = (gap.start, gap.end);
-    let up = setup.body.up.unit();
-    let mut result = setup.motion.clone();
-    for frame in 0..setup.motion.num_frames() {
-        let turn = DQuat::from_axis_angle(up, 0.6 * smooth_across(frame, &gap));
-        result.set_rotation(frame, 0, turn * setup.motion.rotation(frame, 0));
-    }
+    let mut result = turned_root(&setup, &gap, 0.6);
     pin_across_gap(&setup, &mut result, &gap);
     let (feet_joints, stats) = (&setup.feet, &setup.stats);
     let after = JointPositions::compute(&result);
@@ -608,26 +620,15 @@ fn a_body_turning_over_a_planted_foot_pivots_it_about_the_toe() {
     let setup = Setup::demo();
     let n = setup.motion.num_frames();
     let (start, end) = (300, 330);
-    let up = setup.body.up.unit();
-    let mut result = setup.motion.clone();
-    for frame in 0..n {
-        let turn = DQuat::from_axis_angle(up, 1.5 * smooth_across(frame, &(start..end)));
-        result.set_rotation(frame, 0, turn * setup.motion.rotation(frame, 0));
-    }
+    let mut result = turned_root(&setup, &(start..end), 1.5);
     let before = JointPositions::compute(&result);
     let feet = setup.feet.joints.len();
     // Both joints of every foot in contact from 0.5 s before the turn to 0.5 s after it.
     let planted = start - 15..end + 15;
     let labels = (0..n).flat_map(|f| vec![planted.contains(&f); feet]).collect();
     let contacts = Contacts::from_labels(n, feet, labels).unwrap();
-    let config = CleanupConfig {
-        translation: TranslationMode::Off,
-        even_pops: false,
-        guard_pops: false,
-        ..CleanupConfig::default()
-    };
     let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
-    clean_up(&mut result, &contacts, body, feet_joints, stats, &config).unwrap();
+    clean_up(&mut result, &contacts, body, feet_joints, stats, &pins_only()).unwrap();
     let after = JointPositions::compute(&result);
     let (legs, _) = feet::legs(result.skeleton(), &setup.feet);
     let mut checked = 0;
