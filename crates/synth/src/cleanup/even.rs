@@ -157,22 +157,43 @@ fn relative_steps(
     (out, moves, coarse_steps)
 }
 
-/// Evens out every frame step of `motion` where a joint moves further than `joint_limit` or an
-/// End Site further than `site_limit` (body heights; see the module docs), or, with `turns`
-/// (the source's largest turns, one per joint, and the motion before the edits being evened),
-/// where a joint turns further than both its [`turn_allowance`] and before the edits, or, with
-/// `coarse` (k frames and a limit, body heights), where a joint moves further than that limit
-/// over k frames (the region then paces k frames at the limit), leaving frames marked in
-/// `keep` (one per frame, or empty) alone. Returns the number of frames re-timed.
+/// What [`even_out_jumps`] holds a motion to.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Limits<'a> {
+    /// Largest move of a joint in one frame, body heights.
+    pub(crate) joint: f64,
+    /// Largest move of an End Site in one frame, body heights.
+    pub(crate) site: f64,
+    /// The source's largest turns (one per joint, radians per frame) and the motion before the
+    /// edits being evened: a joint may turn up to its [`turn_allowance`] or as far as before
+    /// the edits; `None`: turns are not watched.
+    pub(crate) turns: Option<(&'a [f64], &'a Motion)>,
+    /// k frames and the largest move of a joint over them, body heights; `None`: no coarse
+    /// watch.
+    pub(crate) coarse: Option<(usize, f64)>,
+}
+
+impl Limits<'_> {
+    /// Joint and End Site moves alone, both at most `limit` body heights.
+    #[cfg(test)]
+    fn moves(limit: f64) -> Limits<'static> {
+        Limits { joint: limit, site: limit, turns: None, coarse: None }
+    }
+}
+
+/// Evens out every frame step of `motion` where a joint moves further than `limits.joint` or an
+/// End Site further than `limits.site` (see the module docs), or, with `limits.turns`, where a
+/// joint turns further than both its [`turn_allowance`] and before the edits, or, with
+/// `limits.coarse` (k frames and a limit), where a joint moves further than that limit over k
+/// frames (the region then paces k frames at the limit), leaving frames marked in `keep` (one
+/// per frame, or empty) alone. Returns the number of frames re-timed.
 pub(crate) fn even_out_jumps(
     motion: &mut Motion,
     body: &BodyFrame,
-    joint_limit: f64,
-    site_limit: f64,
-    turns: Option<(&[f64], &Motion)>,
-    coarse: Option<(usize, f64)>,
+    limits: &Limits<'_>,
     keep: &[bool],
 ) -> usize {
+    let Limits { joint: joint_limit, site: site_limit, turns, coarse } = *limits;
     let n = motion.num_frames();
     let (joint_limit, site_limit) = (joint_limit * body.body_height, site_limit * body.body_height);
     let valid = |limit: f64| limit.is_finite() && limit > 0.0;
@@ -267,7 +288,7 @@ mod tests {
         let before = largest_jump(&JointPositions::compute(&popped), &body);
         assert!(before > 1.5 * limit, "the splice should pop: {before} vs {limit}");
         let untouched = popped.clone();
-        let changed = even_out_jumps(&mut popped, &body, limit, limit, None, None, &[]);
+        let changed = even_out_jumps(&mut popped, &body, &Limits::moves(limit), &[]);
         let after = largest_jump(&JointPositions::compute(&popped), &body);
         assert!(changed > 0);
         assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
@@ -296,17 +317,16 @@ mod tests {
         }
         assert!(turn(&edited, 100, thigh) > 2.0 * allowed);
         let worst = |m: &Motion| (1..m.num_frames()).map(|f| turn(m, f, thigh)).fold(0.0, f64::max);
+        fn watched<'a>(largest: &'a [f64], before: &'a Motion, limit: f64) -> Limits<'a> {
+            Limits { turns: Some((largest, before)), ..Limits::moves(limit) }
+        }
         let mut evened = edited.clone();
-        let changed =
-            even_out_jumps(&mut evened, &body, limit, limit, Some((&largest, &before)), None, &[]);
+        let changed = even_out_jumps(&mut evened, &body, &watched(&largest, &before, limit), &[]);
         assert!(changed > 0);
         assert!(worst(&evened) <= allowed * 1.05, "{} against {allowed}", worst(&evened));
         // Where the motion before the edits turned as far, nothing is evened.
         let mut same = edited.clone();
-        assert_eq!(
-            even_out_jumps(&mut same, &body, limit, limit, Some((&largest, &edited)), None, &[]),
-            0
-        );
+        assert_eq!(even_out_jumps(&mut same, &body, &watched(&largest, &edited, limit), &[]), 0);
         assert_eq!(same, edited);
     }
 
@@ -329,10 +349,15 @@ mod tests {
         assert!(before > 1.5 * coarse, "the splice should pop at 30 fps: {before} vs {coarse}");
         // Without the coarse limit nothing is too far.
         let mut alone = spliced.clone();
-        assert_eq!(even_out_jumps(&mut alone, &body, own, own * 10.0, None, None, &[]), 0);
+        let alone_limits = Limits { joint: own, site: own * 10.0, turns: None, coarse: None };
+        assert_eq!(even_out_jumps(&mut alone, &body, &alone_limits, &[]), 0);
         let mut evened = spliced.clone();
-        let changed =
-            even_out_jumps(&mut evened, &body, own, own * 10.0, None, Some((k, coarse)), &[]);
+        let changed = even_out_jumps(
+            &mut evened,
+            &body,
+            &Limits { coarse: Some((k, coarse)), ..alone_limits },
+            &[],
+        );
         assert!(changed > 0);
         let after = largest_jump_over(&positions(&evened), &body, k);
         assert!(after <= coarse * 1.05, "after {after}, limit {coarse}, before {before}");
@@ -349,7 +374,7 @@ mod tests {
         let untouched = popped.clone();
         let mut keep = vec![false; 200];
         keep[100..].fill(true);
-        even_out_jumps(&mut popped, &body, limit, limit, None, None, &keep);
+        even_out_jumps(&mut popped, &body, &Limits::moves(limit), &keep);
         for frame in 100..200 {
             assert_eq!(popped.frame_rotations(frame), untouched.frame_rotations(frame));
         }
@@ -376,7 +401,8 @@ mod tests {
         let joints = largest_jump(&JointPositions::compute(&popped), &body);
         let before = largest_jump(&points(&popped), &body);
         assert!(joints <= joint_limit && before > 1.5 * limit, "{joints} {before} {limit}");
-        assert!(even_out_jumps(&mut popped, &body, joint_limit, limit, None, None, &[]) > 0);
+        let limits = Limits { joint: joint_limit, site: limit, turns: None, coarse: None };
+        assert!(even_out_jumps(&mut popped, &body, &limits, &[]) > 0);
         let after = largest_jump(&points(&popped), &body);
         assert!(after <= limit * 1.05, "after {after}, limit {limit}, before {before}");
     }

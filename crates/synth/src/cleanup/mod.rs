@@ -216,7 +216,9 @@ pub fn clean_up_keeping(
         .filter(|_| same_rate && source.largest_coarse_jump > 0.0)
         .map(|frames| (frames, source.largest_coarse_jump));
     let frames_evened = if config.even_pops {
-        even::even_out_jumps(result, body, source.largest_jump, site_limit, None, coarse, keep)
+        let limits =
+            even::Limits { joint: source.largest_jump, site: site_limit, turns: None, coarse };
+        even::even_out_jumps(result, body, &limits, keep)
     } else {
         0
     };
@@ -283,15 +285,10 @@ pub fn clean_up_keeping(
     // and fade the pins back only where that is not enough.
     let frames_evened = frames_evened
         + if config.even_pops && config.pin_feet {
-            even::even_out_jumps(
-                result,
-                body,
-                source.largest_jump,
-                site_limit,
-                Some((source.largest_turns.as_slice(), &translated)),
-                coarse,
-                &kept,
-            )
+            let turns = Some((source.largest_turns.as_slice(), &translated));
+            let limits =
+                even::Limits { joint: source.largest_jump, site: site_limit, turns, coarse };
+            even::even_out_jumps(result, body, &limits, &kept)
         } else {
             0
         };
