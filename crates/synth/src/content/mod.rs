@@ -118,7 +118,7 @@ pub struct ProtectedOutcome {
     pub frames: Range<usize>,
     /// Uniqueness score.
     pub score: f32,
-    /// Played, intact and once.
+    /// Every frame of it played (at least once) by the plan.
     pub kept: bool,
 }
 
@@ -149,16 +149,7 @@ impl ContentReport {
         relaxed: Vec<String>,
         polish: Option<PatchStats>,
     ) -> ContentReport {
-        let played = played_frames(&plan);
-        let unique_segments = self
-            .unique_segments
-            .iter()
-            .zip(&self.unique_frames)
-            .map(|(outcome, frames)| ProtectedOutcome {
-                kept: frames.clone().all(|f| played.get(f).copied().unwrap_or(false)),
-                ..outcome.clone()
-            })
-            .collect();
+        let unique_segments = kept_by(&self.unique_segments, &self.unique_frames, &plan);
         ContentReport { unique_segments, relaxed, plan, polish, ..self.clone() }
     }
 
@@ -192,16 +183,27 @@ impl ContentReport {
     }
 }
 
-/// Per source frame of `plan` (synthesis rate): whether the plan plays it (a frame counts where
-/// an output frame's source time rounds to it).
-fn played_frames(plan: &Plan) -> Vec<bool> {
+/// `outcomes` with `kept` set where `plan` plays every frame of the matching range of `frames`
+/// (synthesis rate; a frame counts where an output frame's source time rounds to it).
+fn kept_by(
+    outcomes: &[ProtectedOutcome],
+    frames: &[Range<usize>],
+    plan: &Plan,
+) -> Vec<ProtectedOutcome> {
     let mut played = vec![false; plan.source_frames];
     for t in plan.time_map().times() {
         if let Some(slot) = played.get_mut(t.round().max(0.0) as usize) {
             *slot = true;
         }
     }
-    played
+    outcomes
+        .iter()
+        .zip(frames)
+        .map(|(outcome, range)| ProtectedOutcome {
+            kept: range.clone().all(|f| played.get(f).copied().unwrap_or(false)),
+            ..outcome.clone()
+        })
+        .collect()
 }
 
 /// A content-aware result at the synthesis rate.
@@ -1103,7 +1105,7 @@ pub(crate) fn retime_content(
     let scale = input_fps / fps;
     let unique: Vec<_> =
         timeline.segments.iter().filter(|s| s.kind == SegmentLabel::Unique).collect();
-    let unique_segments = unique
+    let outcomes: Vec<ProtectedOutcome> = unique
         .iter()
         .map(|s| ProtectedOutcome {
             frames: (s.start_frame as f64 * scale).round() as usize
@@ -1112,15 +1114,16 @@ pub(crate) fn retime_content(
             kept: false,
         })
         .collect();
-    let analysed = ContentReport {
-        unique_segments,
+    let unique_frames: Vec<Range<usize>> =
+        unique.iter().map(|s| s.start_frame..s.end_frame).collect();
+    let report = ContentReport {
+        unique_segments: kept_by(&outcomes, &unique_frames, &plan),
         distinctive_windows: windows.len(),
-        relaxed: Vec::new(),
-        plan: plan.clone(),
-        polish: None,
-        unique_frames: unique.iter().map(|s| s.start_frame..s.end_frame).collect(),
+        relaxed: failures,
+        plan,
+        polish,
+        unique_frames,
     };
-    let report = analysed.for_plan(plan, failures, polish);
     Ok(ContentResult { motion: result, contacts, time_map: times, report, other_plans })
 }
 
