@@ -28,10 +28,11 @@ use crate::warp::TimeWarp;
 /// names and parents; offsets may differ) and at least `max(window_secs, local_window_secs,
 /// min_segment_secs)` of frames at the comparison rate.
 ///
-/// Cost: O((R + S) x S x joints) for the grids plus O((R + S) x joints) for the rest (about 0.1-0.2 s
-/// for 1140 x 2280 frames on one core). Memory: O(S x window) for the scan, and one byte per
-/// grid cell (R x S bytes at the comparison rate: 2.6 MB for 2280 x 1140, 100 MB for 10k x 10k)
-/// for the trace-back of the order path; no f32 R x S matrix or 3-D tensor is stored.
+/// Cost: O((R + S) x S x joints) for the grids plus O((R + S) x joints) for the rest (about
+/// 0.2-0.3 s for 1140 x 2280 frames on one core, a fifth of it the source against itself).
+/// Memory: O(S x window) for the scans, and one byte per grid cell (R x S bytes at the
+/// comparison rate: 2.6 MB for 2280 x 1140, 100 MB for 10k x 10k) for the trace-back of the
+/// order path; no f32 R x S matrix or 3-D tensor is stored.
 pub fn evaluate(
     source: &Motion,
     result: &Motion,
