@@ -74,11 +74,12 @@ pub(crate) fn guard_pops(
     // new pop: the evening spread that one over its neighbours, and fading them back would put
     // it back (*measured here*: formats/sinusoidal at 4.5x, whose jumps the evening had brought
     // from 2.2 to 1.1 times the source's largest, went back to 3.7 times).
+    // (A frame time too small or not finite saturates the reach: the whole clip.)
     let reach = (MAX_RADIUS_SECS / result.frame_time_secs()).round() as usize;
     let original_near: Vec<f64> = (0..n)
         .map(|frame| {
-            let (start, end) = (frame.saturating_sub(reach).max(1), (frame + reach).min(n - 1));
-            original_steps[start..=end].iter().copied().fold(0.0, f64::max)
+            let (start, end) = (frame.saturating_sub(reach), frame.saturating_add(reach));
+            original_steps[start..=end.min(n - 1)].iter().copied().fold(0.0, f64::max)
         })
         .collect();
     let mut changed = vec![false; n];
@@ -225,6 +226,14 @@ mod tests {
         let mut result = spread.clone();
         assert_eq!(guard_pops(&mut result, &original, &body, limit, 5, &[], &[]), 0);
         assert_eq!(result, spread);
+        // Frame times far outside a clip's (the reach of a frame: the whole clip, or none)
+        // neither panic nor leave a pop.
+        for frame_time in [1e-300, 5.0, f64::MIN_POSITIVE] {
+            let at = |m: &Motion| m.with_frame_time(frame_time).unwrap();
+            let mut popped = at(&original);
+            guard_pops(&mut popped, &at(&smooth), &body, limit, 5, &[], &[]);
+            assert!(largest_step(&popped) <= limit * bh * (1.0 + 1e-3) + 1e-9, "{frame_time}");
+        }
     }
 
     #[test]
