@@ -144,7 +144,7 @@ pub(crate) const CHAIN_NAMES: [&str; 2] = [
     "the clip with one long loop, rendered in pose space",
 ];
 
-/// The report's names of the clip's phrases each repeated in a row
+/// The report's names of the clip's phrases each repeated alike
 /// ([`crate::plan::phrase_repeats`]: every part of the clip played about equally often),
 /// polished and rendered as the plan is, also tried for expansions.
 pub(crate) const PHRASE_NAMES: [&str; 2] = [

@@ -470,7 +470,7 @@ impl SpeedRelax<'_> {
     }
 
     /// Moves from (`plan`, `protected`) to the plan that `make` draws for the target with each
-    /// of `tiers` protected (another shape of plan: the common phrases replayed in a row, or two
+    /// of `tiers` protected (another shape of plan: the common phrases replayed alike, or two
     /// excerpts), by the same rule as [`SpeedRelax::run`].
     fn alternative(
         &self,
@@ -1019,7 +1019,8 @@ pub(crate) fn retime_content(
     }
     // A plan still off after the relax tries another shape, first with its protection, then
     // with the distinctive windows only. An expansion whose every loop lies in calm (or lively)
-    // common material replays its common phrases in a row, each alike, the protected ones once
+    // common material replays its common phrases, each alike (in a row, or in rounds of a run
+    // that closes cheaply), the protected ones once
     // (`plan::phrase_repeats`); a summary tries two excerpts joined by one cut that hold the
     // protected frames (`plan::two_excerpts`: the summary's speed balance finds only plans on
     // the lower convex hull of cost against speed, a calm fill or a lively one). *Measured
@@ -1031,7 +1032,7 @@ pub(crate) fn retime_content(
     {
         type Shape = fn(&PlanInput<'_>, usize, &PlanConfig) -> Result<Plan, plan::PlanError>;
         let (shape, what): (Shape, &str) = if target > frames {
-            (plan::phrase_repeats, "common phrases replayed in a row")
+            (plan::phrase_repeats, "common phrases replayed alike")
         } else {
             (plan::two_excerpts, "two excerpts holding the distinctive windows")
         };

@@ -514,8 +514,8 @@ pub fn loop_chain(
 }
 
 /// An expansion of `input` to `target_frames` that plays every phrase of the clip (1-3 s)
-/// the same whole number of times or once more, each phrase's replays in a row (see the
-/// `phrases` module); a phrase with a protected or kept frame plays once, and `--drop` ranges
+/// the same whole number of times or once more, each phrase's replays in a row or, where a run
+/// of phrases closes at a cheap jump, the run's replays in rounds (see the `phrases` module); a phrase with a protected or kept frame plays once, and `--drop` ranges
 /// are not supported (an error). For the patch speed check, and for content expansions whose
 /// loops all lie in calm material (or lively material): the result plays slower or faster
 /// than the clip.

@@ -1,6 +1,7 @@
 //! The expansion that repeats every part of the clip alike: the clip split into phrases of
-//! [`MIN_PHRASE_SECS`] to [`MAX_PHRASE_SECS`], each played `k` or `k + 1` times in a row before
-//! the next one (`k` the whole number of times the target holds the clip), so that the result
+//! [`MIN_PHRASE_SECS`] to [`MAX_PHRASE_SECS`], each played `k` or `k + 1` times (`k` the whole
+//! number of times the target holds the clip), in a row or, where phrases that follow each other
+//! close into a cycle at a cheap jump, in rounds of that cycle (see [`cycles`]), so that the result
 //! plays every frame about equally often and, unlike a plan that can loop only where the good
 //! cut points are (often the calm stretches), at the clip's own mean speed. A loop chain of
 //! video textures (Schodl et al., SIGGRAPH 2000) with one loop per phrase.
@@ -114,13 +115,93 @@ pub(super) fn phrases(
         return Err(PlanError::Infeasible { target, reason: "every phrase is protected".into() });
     };
     let counts = counts(context, &free, rest, target, &seam)?;
-    let mut route: Route = Vec::new();
     let mut counts = counts.into_iter();
-    for phrase in &all {
-        let count = if once(phrase) { 1 } else { counts.next().unwrap_or(1) };
-        route.extend(std::iter::repeat_n(phrase.0..phrase.1, count));
+    let plays: Vec<Play> = all
+        .iter()
+        .map(|&phrase| {
+            let count = if once(&phrase) { 1 } else { counts.next().unwrap_or(1) };
+            Play { phrase, count, free: !once(&phrase) }
+        })
+        .collect();
+    // Runs of free phrases that follow each other in the clip play as cycles.
+    let mut route: Route = Vec::new();
+    let mut start = 0;
+    while start < plays.len() {
+        let mut end = start + 1;
+        if plays[start].free {
+            while end < plays.len()
+                && plays[end].free
+                && plays[end].phrase.0 == plays[end - 1].phrase.1
+            {
+                end += 1;
+            }
+        }
+        route.extend(cycles(&plays[start..end], &seam));
+        start = end;
     }
     Ok(route)
+}
+
+/// A phrase of the clip (`p..q` as `(p, q)`) and how often it plays.
+#[derive(Clone, Copy, Debug)]
+struct Play {
+    phrase: (usize, usize),
+    count: usize,
+    /// Not protected and not too short to replay.
+    free: bool,
+}
+
+/// The route of `run` (phrases that follow each other in the clip), cut into cycles: a
+/// cycle of phrases `i..=j` plays in rounds, each round its phrases in clip order and then a
+/// jump back from the end of `j` to the start of `i`, as often as the least count among them
+/// (a phrase that plays once more repeats in a row in the first round); a cycle of one phrase
+/// is that phrase's replays in a row. The cut minimizes the summed `seam` of every jump back
+/// (the one that closes a cycle no dearer than the dearest jump of a phrase in it, so no jump
+/// is worse than the phrases in a row would make, nor than a jump of median cost, 1: *measured
+/// here*, test_mocapbank's 7-15 s closed a 4.4 s cycle at 3.8 that way, and its patch fit at
+/// 2x played 1.30x faster in pose space, its speed check choosing a plan of coverage 0.37),
+/// the longer cycle on a tie: the replays
+/// spread over the run instead of one short phrase over and over (a stutter at large
+/// factors), and fewer jumps where a cycle closes about as cheaply as a phrase.
+fn cycles(run: &[Play], seam: &impl Fn(usize, usize) -> f64) -> Route {
+    let m = run.len();
+    let own = |x: &Play| seam(x.phrase.0, x.phrase.1);
+    // The summed seam of the cycle i..=j, or None where it may not close.
+    let cycle = |i: usize, j: usize| -> Option<f64> {
+        let members = &run[i..=j];
+        let rounds = members.iter().map(|x| x.count).min().unwrap_or(1);
+        let extras: f64 = members.iter().map(|x| (x.count - rounds) as f64 * own(x)).sum();
+        if i == j {
+            return Some(rounds.saturating_sub(1) as f64 * own(&run[i]) + extras);
+        }
+        let close = seam(run[i].phrase.0, run[j].phrase.1);
+        let dearest = members.iter().map(own).fold(f64::NEG_INFINITY, f64::max);
+        (close <= dearest.min(1.0)).then(|| rounds.saturating_sub(1) as f64 * close + extras)
+    };
+    // best[j]: least summed seam of the first j phrases, with the start of the last cycle.
+    let mut best: Vec<(f64, usize)> = vec![(0.0, 0); m + 1];
+    for j in 1..=m {
+        best[j] = (0..j)
+            .filter_map(|i| cycle(i, j - 1).map(|c| (best[i].0 + c, i)))
+            .fold((f64::INFINITY, j - 1), |a, b| if b.0 < a.0 - 1e-9 { b } else { a });
+    }
+    let mut bounds = vec![m];
+    while let Some(&j) = bounds.last().filter(|&&j| j > 0) {
+        bounds.push(best[j].1);
+    }
+    bounds.reverse();
+    let mut route = Route::new();
+    for w in bounds.windows(2) {
+        let members = &run[w[0]..w[1]];
+        let rounds = members.iter().map(|x| x.count).min().unwrap_or(1);
+        for round in 0..rounds {
+            for x in members {
+                let plays = if round == 0 { x.count - rounds + 1 } else { 1 };
+                route.extend(std::iter::repeat_n(x.phrase.0..x.phrase.1, plays));
+            }
+        }
+    }
+    route
 }
 
 /// How often each of `phrases` plays: `k` or `k + 1` times, together `length` frames within
@@ -210,4 +291,46 @@ fn counts(
         }
     }
     Ok(counts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(counts: &[usize]) -> Vec<Play> {
+        counts
+            .iter()
+            .enumerate()
+            .map(|(i, &count)| Play { phrase: (10 * i, 10 * (i + 1)), count, free: true })
+            .collect()
+    }
+
+    fn starts(route: &Route) -> Vec<usize> {
+        route.iter().map(|r| r.start).collect()
+    }
+
+    /// A run whose end jumps back to its start as cheaply as its phrases jump back to theirs
+    /// plays in rounds (a phrase's extra play in a row in the first); one whose end jumps back
+    /// dearer than any phrase, or than a median jump, plays each phrase's replays in a row; a
+    /// cheap close over part of the run makes a cycle of that part only.
+    #[test]
+    fn phrases_that_follow_each_other_play_in_rounds_where_the_run_closes_cheaply() {
+        let plays = run(&[3, 4, 3]);
+        let cheap = |p: usize, q: usize| if (p, q) == (0, 30) { 0.5 } else { 1.0 };
+        assert_eq!(starts(&cycles(&plays, &cheap)), [0, 10, 10, 20, 0, 10, 20, 0, 10, 20]);
+        let dear = |p: usize, q: usize| if q - p > 10 { 1.5 } else { 1.0 };
+        assert_eq!(starts(&cycles(&plays, &dear)), [0, 0, 0, 10, 10, 10, 10, 20, 20, 20]);
+        // Only the first two close within the dearest of their own jumps.
+        let part = |p: usize, q: usize| match (p, q) {
+            (0, 20) => 0.8,
+            (0, 30) | (10, 30) => 5.0,
+            _ => 1.0,
+        };
+        assert_eq!(starts(&cycles(&run(&[2, 2, 2]), &part)), [0, 10, 0, 10, 20, 20]);
+        // A close cheaper than the phrases' own jumps but dearer than a median jump (1).
+        let poor = |p: usize, q: usize| if q - p > 10 { 2.0 } else { 3.0 };
+        assert_eq!(starts(&cycles(&run(&[2, 2]), &poor)), [0, 0, 10, 10]);
+        // Played once each: nothing jumps back.
+        assert_eq!(starts(&cycles(&run(&[1, 1]), &cheap)), [0, 10]);
+    }
 }

@@ -967,11 +967,14 @@ fn phrase_repeats_play_every_frame_alike_at_the_clips_speed() {
             let shown = times_shown(&p, n);
             let off = shown.iter().filter(|&&c| !shown_range.contains(&c)).count();
             assert!(off <= n / 50, "{name} {target}: {off} frames shown off {shown_range:?}");
-            // The replays of a phrase follow each other: every jump back lands on the start
-            // of the piece it follows, and no phrase is longer than 3 s.
-            for w in p.pieces.windows(2) {
+            // Every jump back lands on the start of a phrase played before (its own replays
+            // in a row, or the first of a cycle of phrases that follow each other), and no
+            // phrase is longer than 3 s.
+            for (i, w) in p.pieces.windows(2).enumerate() {
                 if w[1].source.start < w[0].source.end {
-                    assert_eq!(w[1].source.start, w[0].source.start, "{name} {target}");
+                    let start = w[1].source.start;
+                    let earlier = p.pieces[..=i].iter().any(|e| e.source.start == start);
+                    assert!(earlier, "{name} {target}: a jump back to {start}");
                     let len = w[0].source.len();
                     assert!(len <= max_len + 1 && len + 2 >= min_len, "{name}: {len}");
                 }
