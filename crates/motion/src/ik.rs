@@ -213,6 +213,25 @@ pub fn solve_two_bone(
     solve_two_bone_with(root, mid, end, target, BendHint::Pole(pole))
 }
 
+/// `target` drawn in towards `root` so that a chain of `length` (its bones' summed lengths)
+/// approaches straight without reaching it: distances up to `start` are kept, and the part
+/// past it eases into the `length - start` left, `d' = start + w (1 - exp(-(d - start) / w))`
+/// with `w = length - start` (the "soft IK" of animation rigs: the law of cosines turns the
+/// mid joint ever faster as its chain nears straight, so a target that leaves and re-enters
+/// the reach snaps the chain straight and bent again; eased, the bend follows the distance at a
+/// bounded rate). The eased distance is continuous, with slope 1 at `start`, and below
+/// `length` for every target; `start >= length` keeps `target` as it is.
+pub fn soft_target(root: DVec3, target: DVec3, start: f64, length: f64) -> DVec3 {
+    let width = length - start;
+    let offset = target - root;
+    let distance = offset.length();
+    if width.is_nan() || width <= DEGENERATE * length.abs() || distance <= start {
+        return target;
+    }
+    let eased = start + width * (1.0 - (-(distance - start) / width).exp());
+    root + offset * (eased / distance)
+}
+
 /// [`solve_two_bone`] with the bend side given by `hint` ([`BendHint::Pole`] is
 /// [`solve_two_bone`]).
 pub fn solve_two_bone_with(
@@ -619,6 +638,30 @@ mod tests {
         let s = solve_two_bone(root, mid, end, near, DVec3::Z);
         assert!(!s.reached && s.upper.is_finite() && s.lower.is_finite());
         assert_close(s.end, DVec3::new(0.0, -10.0, 0.0), 1e-9);
+    }
+
+    #[test]
+    fn a_soft_target_keeps_near_ones_and_eases_far_ones_short_of_straight() {
+        let root = DVec3::new(1.0, 2.0, 3.0);
+        let along = |d: f64| root + DVec3::new(0.6, 0.0, 0.8) * d;
+        let (start, length) = (0.94, 1.0);
+        assert_eq!(soft_target(root, along(0.5), start, length), along(0.5));
+        assert_eq!(soft_target(root, along(start), start, length), along(start));
+        let eased = |d: f64| (soft_target(root, along(d), start, length) - root).length();
+        // Slope 1 at the start, then flatter, rising, and never at the chain's length.
+        assert!((eased(start + 1e-6) - (start + 1e-6)).abs() < 1e-9);
+        let mut last = start;
+        for d in [0.95, 0.97, 1.0, 1.1, 1.2] {
+            let e = eased(d);
+            assert!(e > last && e < length && e < d, "{d}: {e}");
+            last = e;
+        }
+        assert!(eased(10.0) <= length && eased(10.0) > length - 1e-6);
+        // The direction is kept; no zone (start at or past the length) keeps the target.
+        let far = soft_target(root, along(3.0), start, length) - root;
+        assert!(far.normalize().abs_diff_eq(DVec3::new(0.6, 0.0, 0.8), 1e-12));
+        assert_eq!(soft_target(root, along(3.0), 1.0, 1.0), along(3.0));
+        assert!(soft_target(root, root, start, length).is_finite());
     }
 
     #[test]

@@ -19,7 +19,7 @@ pub mod skeleton;
 pub use glam::{DMat3, DQuat, DVec3};
 pub use ik::{
     BendHint, EndOrientation, IkError, TwoBoneChain, TwoBoneSolution, apply_two_bone_ik,
-    solve_two_bone, solve_two_bone_with,
+    soft_target, solve_two_bone, solve_two_bone_with,
 };
 pub use kinematics::{Pose, world_positions, world_positions_all};
 pub use motion::{Motion, MotionError};

@@ -45,7 +45,7 @@
 //! other legs keep their own side, or the one they last had while straight.
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
-use mosum_motion::ik::{BendHint, apply_two_bone_ik_with_pose};
+use mosum_motion::ik::{BendHint, apply_two_bone_ik_with_pose, soft_target};
 use mosum_motion::kinematics::pose;
 use mosum_motion::{DQuat, DVec3, EndOrientation, Motion, Pose, Skeleton, TwoBoneChain};
 
@@ -55,7 +55,7 @@ use crate::runs::runs_where;
 /// One leg to pin: an ankle with its chain, and maybe a toe.
 #[derive(Clone, Debug)]
 pub(crate) struct Leg {
-    chain: TwoBoneChain,
+    pub(super) chain: TwoBoneChain,
     /// Index of the ankle in [`FootJoints::joints`].
     pub(super) ankle: usize,
     /// Index of the toe in [`FootJoints::joints`].
@@ -422,7 +422,7 @@ fn capped_wander(
 pub(crate) struct PinOutcome {
     /// Contact runs pinned (of ankles and toes of pinnable legs).
     pub(crate) runs: usize,
-    /// Frames where a leg's target was out of reach.
+    /// (leg, frame) pairs whose foot missed its pin: out of reach, or eased short of it.
     pub(crate) unreached: usize,
 }
 
@@ -474,55 +474,49 @@ pub(crate) fn pin(
         });
         leg_pins.push((ankle, toe));
     }
+    // Where each leg's foot goes, frame by frame (ankle goal and foot rotation), from the pose
+    // before the pins: the legs' chains are disjoint, so pinning one leaves the others' alone.
     let tiny = 1e-9 * body.body_height;
-    let hinges: Vec<Option<Hinge>> = legs.iter().map(|leg| Hinge::of(motion, &leg.chain)).collect();
-    let mut last_bend = vec![DVec3::ZERO; legs.len()];
-    for frame in 0..motion.num_frames() {
+    let n = motion.num_frames();
+    let mut goals: Vec<Vec<Option<(DVec3, DQuat)>>> = vec![vec![None; n]; legs.len()];
+    let mut beyond: Vec<Vec<bool>> = vec![vec![false; n]; legs.len()];
+    for frame in 0..n {
         if !leg_pins.iter().any(|(a, t)| {
             a.weight[frame] > 0.0 || t.as_ref().is_some_and(|t| t.weight[frame] > 0.0)
         }) {
             continue;
         }
         let world = pose(motion, frame);
-        for (((leg, (ankle_pins, toe_pins)), last_bend), hinge) in
-            legs.iter().zip(&leg_pins).zip(&mut last_bend).zip(&hinges)
-        {
-            let joint = leg.chain.joints()[2];
-            let a = world.positions[joint];
-            let w_a = ankle_pins.weight[frame];
-            let a_goal = ankle_pins.goal(frame, a);
-            let foot_rotation = world.rotations[joint];
+        for (l, (leg, (ankle_pins, toe_pins))) in legs.iter().zip(&leg_pins).enumerate() {
             let toe = leg.toe.map(|t| feet.joints[t].joint);
-            let toe_goal = match (toe, toe_pins) {
-                (Some(toe), Some(pins)) if pins.weight[frame] > 0.0 => {
-                    let o = world.positions[toe];
-                    Some((o, pins.goal(frame, o)))
-                }
-                _ => None,
+            let Some((goal, rotation)) =
+                foot_goal(&world, leg, toe, ankle_pins, toe_pins.as_ref(), frame)
+            else {
+                continue;
             };
-            let (goal, rotation) = match toe_goal {
-                None if w_a > 0.0 => (a_goal, foot_rotation),
-                None => continue,
-                Some((o, g)) => {
-                    let keep = g - (o - a);
-                    // Inside the toe's run the toe stands exactly at its target and the ankle
-                    // turns about it; else, inside the ankle's run, the ankle wins.
-                    let toe_inside = toe_pins.as_ref().is_some_and(|t| t.inside[frame].is_some());
-                    let goal = if !toe_inside && ankle_pins.inside[frame].is_some() {
-                        a_goal
-                    } else if w_a > 0.0 {
-                        on_sphere(g, keep, a_goal, w_a)
-                    } else {
-                        keep
-                    };
-                    let goal = pivoted(g, goal, o - a);
-                    let turn = DQuat::from_rotation_arc_checked(o - a, g - goal);
-                    (goal, (turn * foot_rotation).normalize())
-                }
-            };
+            let a = world.positions[leg.chain.joints()[2]];
+            let foot_rotation = world.rotations[leg.chain.joints()[2]];
             if (goal - a).length() <= tiny && rotation.angle_between(foot_rotation) <= 1e-12 {
                 continue;
             }
+            beyond[l][frame] = reach(&world, &leg.chain)
+                .is_some_and(|(hip, length)| (goal - hip).length() > length);
+            goals[l][frame] = Some((goal, rotation));
+        }
+    }
+    let ramp = ((SOFT_REACH_RAMP_SECS / motion.frame_time_secs()).round() as usize).max(1);
+    let softness: Vec<Vec<f64>> = beyond.iter().map(|b| near_share(b, ramp)).collect();
+    let hinges: Vec<Option<Hinge>> = legs.iter().map(|leg| Hinge::of(motion, &leg.chain)).collect();
+    let mut last_bend = vec![DVec3::ZERO; legs.len()];
+    for frame in 0..n {
+        if goals.iter().all(|g| g[frame].is_none()) {
+            continue;
+        }
+        let world = pose(motion, frame);
+        for (l, ((leg, last_bend), hinge)) in
+            legs.iter().zip(&mut last_bend).zip(&hinges).enumerate()
+        {
+            let Some((goal, rotation)) = goals[l][frame] else { continue };
             if let Some(current) = bend(&world, &leg.chain) {
                 *last_bend = current;
             }
@@ -530,13 +524,14 @@ pub(crate) fn pin(
                 Some(hinge) => BendHint::Hinge(hinge.axis(&world, &leg.chain)),
                 None => BendHint::Pole(*last_bend),
             };
+            let eased = soft_reach(&world, &leg.chain, goal, softness[l][frame]);
             // The legs' chains are disjoint subtrees, so one pose serves all of them.
             let solution = apply_two_bone_ik_with_pose(
                 motion,
                 frame,
                 &world,
                 &leg.chain,
-                goal,
+                eased,
                 hint,
                 EndOrientation::World(rotation),
             );
@@ -546,6 +541,50 @@ pub(crate) fn pin(
         }
     }
     outcome
+}
+
+/// Where `leg`'s ankle goes at `frame` of the pose `world` and how its foot turns, by its
+/// ankle's pins and, for a foot with a `toe` joint, its toe's; `None` where neither pins it.
+fn foot_goal(
+    world: &Pose,
+    leg: &Leg,
+    toe: Option<usize>,
+    ankle_pins: &Pins,
+    toe_pins: Option<&Pins>,
+    frame: usize,
+) -> Option<(DVec3, DQuat)> {
+    let joint = leg.chain.joints()[2];
+    let a = world.positions[joint];
+    let w_a = ankle_pins.weight[frame];
+    let a_goal = ankle_pins.goal(frame, a);
+    let foot_rotation = world.rotations[joint];
+    let toe_goal = match (toe, toe_pins) {
+        (Some(toe), Some(pins)) if pins.weight[frame] > 0.0 => {
+            let o = world.positions[toe];
+            Some((o, pins.goal(frame, o)))
+        }
+        _ => None,
+    };
+    match toe_goal {
+        None if w_a > 0.0 => Some((a_goal, foot_rotation)),
+        None => None,
+        Some((o, g)) => {
+            let keep = g - (o - a);
+            // Inside the toe's run the toe stands exactly at its target and the ankle turns
+            // about it; else, inside the ankle's run, the ankle wins.
+            let toe_inside = toe_pins.is_some_and(|t| t.inside[frame].is_some());
+            let goal = if !toe_inside && ankle_pins.inside[frame].is_some() {
+                a_goal
+            } else if w_a > 0.0 {
+                on_sphere(g, keep, a_goal, w_a)
+            } else {
+                keep
+            };
+            let goal = pivoted(g, goal, o - a);
+            let turn = DQuat::from_rotation_arc_checked(o - a, g - goal);
+            Some((goal, (turn * foot_rotation).normalize()))
+        }
+    }
 }
 
 /// Least turn of a knee, radians, for a frame to count towards its [`Hinge`].
@@ -651,6 +690,74 @@ fn pivoted(toe: DVec3, ankle: DVec3, current: DVec3) -> DVec3 {
     }
     let direction = DQuat::from_axis_angle(axis, MAX_FOOT_TWIST) * current.normalize();
     toe - direction * pinned.length()
+}
+
+/// Share of a leg's length short of straight where its pins' reach eases ([`soft_reach`]),
+/// near the frames where a pin lies out of the leg's reach. *Measured here* (`mosum eval`,
+/// content fits at 0.5x and 2x of 16 clips, fastest joint turn over the source's, with the
+/// zone on every pinned frame): mean 1.61 -> 1.41, largest 3.17 -> 2.29 (cmu/01_03 at 2x, a
+/// knee pinned straight for 0.2 s that bent 12 degrees in one frame at 120 fps when its pin
+/// came back within reach); a zone of 0.03 left 2.77, 0.1 2.17 and, on the quality bench's
+/// short pieces, a forearm at 3.4x.
+pub(crate) const SOFT_REACH_ZONE: f64 = 0.06;
+
+/// Seconds over which the soft zone fades in before a pin leaves its leg's reach and out
+/// after it returns: elsewhere the pins hold exactly (with the zone on every pinned frame, the
+/// demo's pinned ankles moved in 868 of 3576 contact steps and slid 5.5 times the source's).
+/// *Measured here* (as [`SOFT_REACH_ZONE`]): fastest turn mean 1.61 -> 1.46, largest 3.17 ->
+/// 2.42; 0.25 s the same but for the knee test's 0.053 rad in one frame, 1 s the same.
+pub(crate) const SOFT_REACH_RAMP_SECS: f64 = 0.5;
+
+/// The hip of `chain` in the pose `world` and the leg's length (its two bones); `None` for a
+/// leg of no length.
+fn reach(world: &Pose, chain: &TwoBoneChain) -> Option<(DVec3, f64)> {
+    let [upper, mid, end] = chain.joints();
+    let (hip, knee, ankle) = (world.positions[upper], world.positions[mid], world.positions[end]);
+    let length = (knee - hip).length() + (ankle - knee).length();
+    (length > 0.0).then_some((hip, length))
+}
+
+/// For each frame, how near the nearest marked frame of `marked` lies: 1 on one, falling
+/// linearly to 0 at `ramp` frames away (and beyond).
+fn near_share(marked: &[bool], ramp: usize) -> Vec<f64> {
+    let n = marked.len();
+    let mut distance = vec![usize::MAX; n];
+    let mut last = None;
+    for f in 0..n {
+        if marked[f] {
+            last = Some(f);
+        }
+        if let Some(m) = last {
+            distance[f] = f - m;
+        }
+    }
+    last = None;
+    for f in (0..n).rev() {
+        if marked[f] {
+            last = Some(f);
+        }
+        if let Some(m) = last {
+            distance[f] = distance[f].min(m - f);
+        }
+    }
+    let ramp = ramp.max(1) as f64;
+    distance
+        .iter()
+        .map(|&d| if d == usize::MAX { 0.0 } else { (1.0 - d as f64 / ramp).max(0.0) })
+        .collect()
+}
+
+/// `goal` for the ankle of `chain` in the pose `world`, eased short of the leg's full reach
+/// ([`mosum_motion::soft_target`]) past the larger of its own hip-ankle distance in `world`
+/// and `share` of [`SOFT_REACH_ZONE`] of its length short of straight: a leg straight of its
+/// own keeps its pins exactly, and a bent one pulled out of reach stays a little bent instead
+/// of snapping straight and back. `share` 0 keeps `goal`.
+fn soft_reach(world: &Pose, chain: &TwoBoneChain, goal: DVec3, share: f64) -> DVec3 {
+    let Some((hip, length)) = reach(world, chain) else { return goal };
+    let ankle = world.positions[chain.joints()[2]];
+    let zone = SOFT_REACH_ZONE * share.clamp(0.0, 1.0);
+    let start = (ankle - hip).length().clamp((1.0 - zone) * length, length);
+    soft_target(hip, goal, start, length)
 }
 
 /// The point at `from`'s distance from `center`, in the direction from `center` that turns

@@ -102,8 +102,9 @@ pub struct CleanupReport {
     pub contact_runs_pinned: usize,
     /// Foot joints that could not be pinned (no valid two-bone chain; see [`feet`]).
     pub feet_skipped: usize,
-    /// (leg, frame) pairs whose pin target was out of the leg's reach (missed by more than
-    /// 1e-4 body heights).
+    /// (leg, frame) pairs whose foot missed its pin target by more than 1e-4 body heights: out
+    /// of the leg's reach, or eased short of it near such frames (the soft reach that keeps a
+    /// knee from snapping straight).
     pub unreached: usize,
     /// Frames whose root was moved by translation control.
     pub frames_translated: usize,

@@ -827,3 +827,46 @@ fn a_knee_that_turns_about_one_axis_has_that_hinge() {
     let wobbly = |f: usize| if f % 2 == 0 { DVec3::X } else { DVec3::Z };
     assert!(feet::Hinge::of(&clip(&wobbly), &chain).is_none());
 }
+
+/// A body lifted off its planted feet until they are out of reach, held, and let down again
+/// (0.1 body heights over 1 s each way): each knee eases towards straight and back instead of
+/// locking straight while its pin is out of reach and snapping bent when it comes back within
+/// it ([`feet::SOFT_REACH_ZONE`]).
+#[test]
+fn a_knee_pulled_out_of_reach_eases_instead_of_snapping_straight() {
+    let setup = Setup::still();
+    let n = setup.motion.num_frames();
+    let fps = setup.motion.fps();
+    let second = fps.round() as usize;
+    let (up, down) = (100..100 + second, 100 + 2 * second..100 + 3 * second);
+    let lift = 0.1 * setup.body.body_height;
+    let axis = setup.body.up.unit();
+    let mut result = shift_root(&setup.motion, |f| {
+        axis * lift * (smooth_across(f, &up) - smooth_across(f, &down))
+    });
+    let feet = setup.feet.joints.len();
+    let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
+    let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
+    clean_up(&mut result, &contacts, body, feet_joints, stats, &pins_only()).unwrap();
+    let after = JointPositions::compute(&result);
+    let (legs, _) = feet::legs(result.skeleton(), feet_joints);
+    assert!(legs.len() >= 2, "{} legs", legs.len());
+    for leg in &legs {
+        let [hip, knee, ankle] = leg.chain.joints();
+        let bend = |f: usize| {
+            let thigh = after.at(f, knee) - after.at(f, hip);
+            thigh.angle_between(after.at(f, ankle) - after.at(f, knee))
+        };
+        // Within reach the pins hold exactly; out of it the knee stays bent (it locked
+        // straight, 0, before) and bends back at most 0.05 rad a frame (0.22 before).
+        for f in 1..up.start {
+            let off = (after.at(f, ankle) - after.at(0, ankle)).length();
+            assert!(off < 1e-6 * setup.body.body_height, "frame {f}: ankle moved {off}");
+        }
+        let least = (up.start..down.end).map(bend).fold(f64::INFINITY, f64::min);
+        let fastest = (1..n).map(|f| (bend(f) - bend(f - 1)).abs()).fold(0.0, f64::max);
+        assert!(bend(0) > 0.5, "knee {knee} bent {} of its own", bend(0));
+        assert!(least > 0.02, "knee {knee}: {least} rad at its straightest");
+        assert!(fastest < 0.05, "knee {knee}: {fastest} rad in one frame");
+    }
+}
