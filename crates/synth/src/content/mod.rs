@@ -500,6 +500,51 @@ impl SpeedRelax<'_> {
         Ok((plan, protected))
     }
 
+    /// For an expansion that plays off the goal after [`SpeedRelax::run`]: plans with `tier`
+    /// (the distinctive windows' spans) whose loops run into the edges of those spans
+    /// (`PlanConfig::loop_overlap_secs`, at each of `configs`), where a figure's lead-in or
+    /// follow-through is often livelier than the common material between figures; no window
+    /// replays whole, and no loop is shorter than a window (a window that holds a whole loop
+    /// plays in no pass). Those that [`SpeedRelax::improves`] on `plan` and are not in `others`
+    /// yet join them, each a stage of the speed check's: with runs a window long first
+    /// (session 11's plans), then with loops a window long only. The seams' blends move the
+    /// played speed by up to 0.16 either way here, so these plans are not adopted by their
+    /// estimate: the speed check finishes and measures them, a stage only while none before it
+    /// plays within the goal.
+    fn edge_plans(
+        &self,
+        plan: &Plan,
+        tier: &[ScoredRange],
+        configs: &[&PlanConfig],
+        content: &ContentConfig,
+        others: &mut Vec<OtherPlan>,
+    ) -> Result<(), RetimeError> {
+        let frames = self.input.motion.num_frames();
+        let whole = windows_played_whole(plan, self.windows, frames);
+        let stages = LOOP_OVERLAP_SHARES.len();
+        let tried = [true, false].into_iter().flat_map(|long_runs| {
+            LOOP_OVERLAP_SHARES.iter().enumerate().flat_map(move |(index, share)| {
+                let stage = index + if long_runs { 0 } else { stages };
+                configs.iter().map(move |c| (stage, overlap_config(c, content, *share, long_runs)))
+            })
+        });
+        let input = PlanInput { protected: tier, ..self.input };
+        for (stage, overlapping) in tried {
+            let Some(other) = feasible_plan(&input, self.target, &overlapping)? else { continue };
+            let times = other.time_map();
+            let known = others.iter().any(|o| o.plan.time_map() == times);
+            if !known && self.improves(plan, &other, whole) {
+                let relaxed = format!(
+                    "loops into the edges of the distinctive windows (up to {:.2} s): played \
+                     speed {:.2} instead of {:.2}",
+                    overlapping.loop_overlap_secs, other.played_speed, plan.played_speed
+                );
+                others.push(OtherPlan { plan: other, protected: tier.to_vec(), relaxed, stage });
+            }
+        }
+        Ok(())
+    }
+
     /// Whether `tried` plays nearer the source's speed than `plan` by at least [`SPEED_STEP`]
     /// and at least `whole` distinctive windows whole.
     fn improves(&self, plan: &Plan, tried: &Plan, whole: usize) -> bool {
@@ -702,6 +747,148 @@ pub(crate) fn polished_plan(
     Ok((features.with_data(times.len(), planned)?, refined.stats))
 }
 
+/// The first content plan: `attempts` (protections, each with its plan settings, most
+/// protected first) planned a few at a time and taken in order until one keeps every protected
+/// frame, each ranked (see [`PlanRank`]) against the best so far; `protected` is the full
+/// protection, whose frames above `top` (the highest tier's priority) and above
+/// [`UNIQUE_PRIORITY`] a plan is counted against. Returns the best plan, its protection, its
+/// settings, and the reasons the attempts before it fell short (each once), or
+/// [`RetimeError::NoPlan`] with every reason when none planned.
+#[allow(clippy::too_many_arguments)]
+fn first_plan(
+    input: &PlanInput<'_>,
+    attempts: &[(&[ScoredRange], &PlanConfig)],
+    protected: &[ScoredRange],
+    top: f32,
+    windows: &[SourceWindow],
+    target: usize,
+    large: bool,
+) -> Result<(Plan, Vec<ScoredRange>, PlanConfig, Vec<String>), RetimeError> {
+    let frames = input.motion.num_frames();
+    // A plan that had to drop protected frames is kept only if no looser protection does better:
+    // kept frames of the top tier first, then of the unique segments.
+    let kept_in = |plan: &Plan, low: f32, high: f32| -> usize {
+        plan.segments
+            .iter()
+            .filter(|s| s.score >= low && s.score < high && s.fate == plan::SegmentFate::Kept)
+            .map(|s| s.range.len())
+            .sum()
+    };
+    let unique_kept = |plan: &Plan| -> (usize, usize) {
+        (kept_in(plan, top, f32::INFINITY), kept_in(plan, UNIQUE_PRIORITY, top))
+    };
+    // Plans are ranked by the distinctive windows' goal, their speed, the windows they play
+    // whole, then by protected frames (see `PlanRank`).
+    let mut reference: Option<(f64, usize)> = None;
+    let mut rank = |plan: &Plan| -> PlanRank {
+        let whole = windows_played_whole(plan, windows, frames);
+        let (first_speed, first_whole) = *reference.get_or_insert((plan.played_speed, whole));
+        let gained = whole.saturating_sub(first_whole) as f64 / windows.len().max(1) as f64;
+        let calm = calm_beside(plan.played_speed, first_speed, gained);
+        let intact = whole as f64 >= INTACT_GOAL * windows.len() as f64;
+        (intact, calm, whole, unique_kept(plan))
+    };
+    let total_in = |low: f32, high: f32| -> usize {
+        protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
+    };
+    let unique_total = (total_in(top, f32::INFINITY), total_in(UNIQUE_PRIORITY, top));
+    let mut best: Option<Best> = None;
+    let mut failures = Vec::new();
+    // The failures up to the kept plan's own: what later attempts, which it beat, fell short
+    // of does not describe the result (cmu/01_03 0-12 s at 2x listed "0 of 218 protected
+    // frames kept" of a last resort it beat, its plan keeping 179).
+    let mut given_up = 0;
+    // Each attempt is at least one summary table of (source frames x target) cells, and a
+    // summary that drops and restores segments builds several: above LARGE_PLAN_CELLS only the
+    // whole-run attempts at the default cut points and the last resort are tried (a 20,000-frame
+    // clip at 120 fps, 5,000 x 2,500 cells, took 30 s with the nine attempts of that time).
+    let last = attempts.len() - 1;
+    // An expansion that none of them can plan (a clip of a few seconds whose loops cannot land
+    // on the target within the speed slack) tries them again with loops chosen to fill it
+    // (`PlanConfig::fill_loops`) before the clip goes to patch synthesis.
+    let filled: Vec<PlanConfig> = if target > frames {
+        attempts.iter().map(|(_, c)| PlanConfig { fill_loops: true, ..(*c).clone() }).collect()
+    } else {
+        Vec::new()
+    };
+    let filled_attempts: Vec<(&[ScoredRange], &PlanConfig)> =
+        attempts.iter().zip(&filled).map(|(&(ranges, _), c)| (ranges, c)).collect();
+    let phases = [attempts, filled_attempts.as_slice()];
+    let attempts: Vec<(usize, &(&[ScoredRange], &PlanConfig))> = phases
+        .iter()
+        .enumerate()
+        .flat_map(|(phase, list)| {
+            list.iter()
+                .enumerate()
+                .filter(|&(index, _)| !large || [0, 2, last].contains(&index))
+                .map(move |(_, attempt)| (phase, attempt))
+        })
+        .collect();
+    // Each attempt is planned on its own, a few at a time (`take_in_order`), and taken in order;
+    // one at a time above LARGE_PLAN_CELLS, where each holds a summary table of its own (the
+    // 100,000-frame summary at 30 fps peaked at 818 MiB with two at a time, 741 MiB without).
+    let at_once = if large { 1 } else { pool_width() };
+    let make = |&(_, &(ranges, plan_config)): &(usize, &(&[ScoredRange], &PlanConfig))| {
+        plan::plan(&PlanInput { protected: ranges, ..*input }, target, plan_config)
+    };
+    // The attempts with `fill_loops` only while no other found a plan.
+    let wanted = |best: &Option<Best>, &(phase, _): &(usize, _)| phase == 0 || best.is_none();
+    take_in_order(
+        &attempts,
+        at_once,
+        &mut best,
+        wanted,
+        make,
+        |best, &(_, &(ranges, config)), planned| {
+            match planned {
+                Ok(plan) => {
+                    let kept = unique_kept(&plan);
+                    let ranked = rank(&plan);
+                    let better = best.as_ref().is_none_or(|(_, _, b, _)| ranked > *b);
+                    if better {
+                        *best = Some((plan, ranges.to_vec(), ranked, config));
+                        given_up = failures.len();
+                    }
+                    if kept >= unique_total {
+                        return Ok(ControlFlow::Break(()));
+                    }
+                    failures.push(format!(
+                        "{} of {} protected frames kept",
+                        kept.0 + kept.1,
+                        unique_total.0 + unique_total.1
+                    ));
+                    if better {
+                        given_up = failures.len();
+                    }
+                }
+                Err(
+                    error @ (plan::PlanError::Infeasible { .. }
+                    | plan::PlanError::TooShort { .. }
+                    | plan::PlanError::TooLarge { .. }),
+                ) => {
+                    failures.push(error.to_string());
+                }
+                Err(error) => return Err(RetimeError::from(error)),
+            }
+            Ok(ControlFlow::Continue(()))
+        },
+    )?;
+    if best.is_some() {
+        failures.truncate(given_up);
+    }
+    // The same reason from several attempts is said once.
+    let mut reasons: Vec<String> = Vec::new();
+    for failure in failures {
+        if !reasons.contains(&failure) {
+            reasons.push(failure);
+        }
+    }
+    let Some((plan, protected, _, config)) = best else {
+        return Err(RetimeError::NoPlan(reasons.join("; ")));
+    };
+    Ok((plan, protected, config.clone(), reasons))
+}
+
 /// Runs the content-aware method on `motion` (already at the synthesis rate) to `target`
 /// frames. `input_fps` is the frame rate of the user's file, for `--keep`/`--drop` in frames.
 pub(crate) fn retime_content(
@@ -815,129 +1002,9 @@ pub(crate) fn retime_content(
         attempts.extend([(protected.as_slice(), overlap), (windows_tier.as_slice(), overlap)]);
     }
     attempts.push((&[], &config.plan));
-    // A plan that had to drop protected frames is kept only if no looser protection does better:
-    // kept frames of the top tier first, then of the unique segments.
-    let kept_in = |plan: &Plan, low: f32, high: f32| -> usize {
-        plan.segments
-            .iter()
-            .filter(|s| s.score >= low && s.score < high && s.fate == plan::SegmentFate::Kept)
-            .map(|s| s.range.len())
-            .sum()
-    };
-    let unique_kept = |plan: &Plan| -> (usize, usize) {
-        (kept_in(plan, top, f32::INFINITY), kept_in(plan, UNIQUE_PRIORITY, top))
-    };
-    // Plans are ranked by the distinctive windows' goal, their speed, the windows they play
-    // whole, then by protected frames (see `PlanRank`).
-    let mut reference: Option<(f64, usize)> = None;
-    let mut rank = |plan: &Plan| -> PlanRank {
-        let whole = windows_played_whole(plan, &windows, frames);
-        let (first_speed, first_whole) = *reference.get_or_insert((plan.played_speed, whole));
-        let gained = whole.saturating_sub(first_whole) as f64 / windows.len().max(1) as f64;
-        let calm = calm_beside(plan.played_speed, first_speed, gained);
-        let intact = whole as f64 >= INTACT_GOAL * windows.len() as f64;
-        (intact, calm, whole, unique_kept(plan))
-    };
-    let total_in = |low: f32, high: f32| -> usize {
-        protected.iter().filter(|r| r.score >= low && r.score < high).map(|r| r.range.len()).sum()
-    };
-    let unique_total = (total_in(top, f32::INFINITY), total_in(UNIQUE_PRIORITY, top));
-    let mut best: Option<Best> = None;
-    let mut failures = Vec::new();
-    // The failures up to the kept plan's own: what later attempts, which it beat, fell short
-    // of does not describe the result (cmu/01_03 0-12 s at 2x listed "0 of 218 protected
-    // frames kept" of a last resort it beat, its plan keeping 179).
-    let mut given_up = 0;
-    // Each attempt is at least one summary table of (source frames x target) cells, and a
-    // summary that drops and restores segments builds several: above LARGE_PLAN_CELLS only the
-    // whole-run attempts at the default cut points and the last resort are tried (a 20,000-frame
-    // clip at 120 fps, 5,000 x 2,500 cells, took 30 s with the nine attempts of that time).
-    let last = attempts.len() - 1;
-    // An expansion that none of them can plan (a clip of a few seconds whose loops cannot land
-    // on the target within the speed slack) tries them again with loops chosen to fill it
-    // (`PlanConfig::fill_loops`) before the clip goes to patch synthesis.
-    let filled: Vec<PlanConfig> = if target > frames {
-        attempts.iter().map(|(_, c)| PlanConfig { fill_loops: true, ..(*c).clone() }).collect()
-    } else {
-        Vec::new()
-    };
-    let filled_attempts: Vec<(&[ScoredRange], &PlanConfig)> =
-        attempts.iter().zip(&filled).map(|(&(ranges, _), c)| (ranges, c)).collect();
-    let phases = [attempts.as_slice(), filled_attempts.as_slice()];
-    let attempts: Vec<(usize, &(&[ScoredRange], &PlanConfig))> = phases
-        .iter()
-        .enumerate()
-        .flat_map(|(phase, list)| {
-            list.iter()
-                .enumerate()
-                .filter(|&(index, _)| !large || [0, 2, last].contains(&index))
-                .map(move |(_, attempt)| (phase, attempt))
-        })
-        .collect();
-    // Each attempt is planned on its own, a few at a time (`take_in_order`), and taken in order;
-    // one at a time above LARGE_PLAN_CELLS, where each holds a summary table of its own (the
-    // 100,000-frame summary at 30 fps peaked at 818 MiB with two at a time, 741 MiB without).
-    let at_once = if large { 1 } else { pool_width() };
-    let make = |&(_, &(ranges, plan_config)): &(usize, &(&[ScoredRange], &PlanConfig))| {
-        plan::plan(&PlanInput { protected: ranges, ..input }, target, plan_config)
-    };
-    // The attempts with `fill_loops` only while no other found a plan.
-    let wanted = |best: &Option<Best>, &(phase, _): &(usize, _)| phase == 0 || best.is_none();
-    take_in_order(
-        &attempts,
-        at_once,
-        &mut best,
-        wanted,
-        make,
-        |best, &(_, &(ranges, config)), planned| {
-            match planned {
-                Ok(plan) => {
-                    let kept = unique_kept(&plan);
-                    let ranked = rank(&plan);
-                    let better = best.as_ref().is_none_or(|(_, _, b, _)| ranked > *b);
-                    if better {
-                        *best = Some((plan, ranges.to_vec(), ranked, config));
-                        given_up = failures.len();
-                    }
-                    if kept >= unique_total {
-                        return Ok(ControlFlow::Break(()));
-                    }
-                    failures.push(format!(
-                        "{} of {} protected frames kept",
-                        kept.0 + kept.1,
-                        unique_total.0 + unique_total.1
-                    ));
-                    if better {
-                        given_up = failures.len();
-                    }
-                }
-                Err(
-                    error @ (plan::PlanError::Infeasible { .. }
-                    | plan::PlanError::TooShort { .. }
-                    | plan::PlanError::TooLarge { .. }),
-                ) => {
-                    failures.push(error.to_string());
-                }
-                Err(error) => return Err(RetimeError::from(error)),
-            }
-            Ok(ControlFlow::Continue(()))
-        },
-    )?;
-    if best.is_some() {
-        failures.truncate(given_up);
-    }
-    // The same reason from several attempts is said once.
-    let mut reasons: Vec<String> = Vec::new();
-    for failure in failures {
-        if !reasons.contains(&failure) {
-            reasons.push(failure);
-        }
-    }
-    let mut failures = reasons;
+    let (mut plan, mut protected, first_config, mut failures) =
+        first_plan(&input, &attempts, &protected, top, &windows, target, large)?;
     let mut other_plans = Vec::new();
-    let Some((mut plan, mut protected, _, first_config)) = best else {
-        return Err(RetimeError::NoPlan(failures.join("; ")));
-    };
     // The settings `plan` was drawn with by `plan::plan`; `None` once another shape replaced it.
     let mut drawn_with = Some(first_config.clone());
     if config.speed_goal > 0.0 && (plan.played_speed - 1.0).abs() > config.speed_goal && !large {
@@ -977,44 +1044,11 @@ pub(crate) fn retime_content(
             ));
         }
         // An expansion still off may loop into the edges of the distinctive windows' spans
-        // (`PlanConfig::loop_overlap_secs`), where a figure's lead-in or follow-through is often
-        // livelier than the common material between figures; no window replays whole, and no
-        // loop is shorter than a window (a window that holds a whole loop plays in no pass). The
-        // seams' blends move the played speed by up to 0.16 either way here, so these plans are
-        // not adopted by their estimate: the speed check finishes and measures them.
-        // Not where the speed check will not run (the plan table exceeds
-        // `SPEED_PLAN_MAX_CELLS`): they would be drawn for nothing.
+        // (see `SpeedRelax::edge_plans`). Not where the speed check will not run (the plan
+        // table exceeds `SPEED_PLAN_MAX_CELLS`): they would be drawn for nothing.
         let measured = frames.saturating_mul(target) <= SPEED_PLAN_MAX_CELLS;
         if target > frames && measured && (plan.played_speed - 1.0).abs() > config.speed_goal {
-            let tier = &windows_tier;
-            let whole = windows_played_whole(&plan, &windows, frames);
-            // With runs a window long first (session 11's plans), then with loops a window
-            // long only, each a stage of its own: the speed check measures a stage only while
-            // none before it plays within the goal.
-            let stages = LOOP_OVERLAP_SHARES.len();
-            let tried = [true, false].into_iter().flat_map(|long_runs| {
-                LOOP_OVERLAP_SHARES.iter().enumerate().flat_map(move |(index, share)| {
-                    let stage = index + if long_runs { 0 } else { stages };
-                    configs
-                        .iter()
-                        .map(move |c| (stage, overlap_config(c, config, *share, long_runs)))
-                })
-            });
-            for (stage, overlapping) in tried {
-                let input = PlanInput { protected: tier, ..input };
-                let Some(other) = feasible_plan(&input, target, &overlapping)? else { continue };
-                let times = other.time_map();
-                let known = other_plans.iter().any(|o: &OtherPlan| o.plan.time_map() == times);
-                if !known && relaxed.improves(&plan, &other, whole) {
-                    let reason = format!(
-                        "loops into the edges of the distinctive windows (up to {:.2} s): \
-                         played speed {:.2} instead of {:.2}",
-                        overlapping.loop_overlap_secs, other.played_speed, plan.played_speed
-                    );
-                    let protected = tier.clone();
-                    other_plans.push(OtherPlan { plan: other, protected, relaxed: reason, stage });
-                }
-            }
+            relaxed.edge_plans(&plan, &windows_tier, configs, config, &mut other_plans)?;
         }
     }
     // A plan still off after the relax tries another shape, first with its protection, then
