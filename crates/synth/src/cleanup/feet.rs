@@ -43,6 +43,15 @@
 //! bends about that hinge where it is much straighter than the pin leaves it
 //! ([`BendHint::Hinge`]), and keeps its own bend side and plane where it is about as bent;
 //! other legs keep their own side, or the one they last had while straight.
+//!
+//! # Reach
+//! A pin out of its leg's reach would leave the knee locked straight, and the knee's bend
+//! changes ever faster as a leg nears straight, so it snapped bent again in a frame or two
+//! when the pin came back within reach. Near such frames (the share fading in and out over
+//! [`SOFT_REACH_RAMP_SECS`]) the reach past the leg's own extension, or past
+//! [`SOFT_REACH_ZONE`] of its length short of straight, eases towards straight without
+//! reaching it ([`soft_reach`]); elsewhere the pins hold exactly. The goals of every frame are
+//! found first, from the pose before the pins, then the legs are solved.
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
 use mosum_motion::ik::{BendHint, apply_two_bone_ik_with_pose, soft_target};
