@@ -13,7 +13,9 @@
 //! window whole could play at the source's speed ([`summary_bound`]). Clips above 40 fps are
 //! measured at their own rate too (`mosum eval --own-rate`: the last three columns), and the
 //! issue 4 checks each content result misses at either rate are listed last
-//! ([`content_misses`]).
+//! ([`content_misses`]). The *replays* column is the result's share of 1 s windows that nearly
+//! copy the one 0.5-2 s before them (`mosum eval`'s *quick replays*: short loops replayed; no
+//! bound, and the source's own share, a walk's cycles, is in the eval).
 
 use std::path::Path;
 use std::process::Command;
@@ -305,6 +307,7 @@ fn row(binary: &str, clip: &Path, method: &str, scale: &str, dir: &Path) -> Resu
         cell(number(physical, "matched_speed")),
         cell(number(physical, "drift")),
         cell(number(physical, "fastest_turn")),
+        cell(report["quick_replays"]["result"].as_f64()),
         // At the input's own rate (the comparison runs at 30 fps above 40 fps).
         cell(number(own, "joint_speed")),
         cell(number(own, "motion_jump")),
@@ -429,10 +432,10 @@ fn main() {
     };
     println!(
         "| clip | method | length | intact | appears | coverage | sliding | jerk | jump | speed \
-         | matched | drift | turn | speed, own fps | jump, own fps | turn, own fps | intact, own fps \
+         | matched | drift | turn | replays | speed, own fps | jump, own fps | turn, own fps | intact, own fps \
          | appears, own fps | coverage, own fps |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let (mut results, mut missed) = (0, Vec::new());
     let (mut content_results, mut content_missed) = (0, Vec::new());
     let mut turns = Vec::new();

@@ -19,8 +19,9 @@ use crate::error::{Clip, MetricsError};
 use crate::grid::DiagonalScan;
 use crate::matching::WindowMatches;
 use crate::order::spearman;
-use crate::physical::{Measured, OwnRate, PhysicalMeasures};
+use crate::physical::{Comparison, Measured, OwnRate, PhysicalMeasures};
 use crate::pose::PoseFeatures;
+use crate::replays::quick_replays;
 use crate::report::{ClipInfo, Distinctive, DistinctiveWindow, Evaluation, Span, Tiling};
 use crate::warp::TimeWarp;
 
@@ -149,6 +150,10 @@ pub fn evaluate(
         },
         physical,
         order,
+        quick_replays: Comparison::new(
+            Some(quick_replays(&source_poses, fps, window, config.intact_threshold)),
+            Some(quick_replays(&result_poses, fps, window, config.intact_threshold)),
+        ),
         config: config.clone(),
     })
 }

@@ -10,6 +10,7 @@
 //! - [`diversity`]: local diversity and the global-diversity tiling (dynamic programming);
 //! - [`warp`]: the source time each result frame shows (a time-warping path with jumps);
 //! - [`order`]: Spearman rank correlation of output time and that matched source time;
+//! - [`replays`]: the share of the result showing again what it showed 0.5-2 s before;
 //! - [`physical`]: foot sliding, jerk, largest jump, joint speed (also against the matched
 //!   source frames) and root drift, as ratios to the source;
 //! - [`evaluate()`]: all of them, into an [`Evaluation`] with a readable [`Evaluation::table`].
@@ -40,6 +41,7 @@ pub mod matching;
 pub mod order;
 pub mod physical;
 pub mod pose;
+pub mod replays;
 pub mod report;
 pub mod warp;
 

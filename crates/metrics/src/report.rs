@@ -148,6 +148,10 @@ pub struct Evaluation {
     /// Spearman correlation of output time and matched source time; `None` when undefined
     /// (every result window matched the same source window).
     pub order: Option<f64>,
+    /// Share of the 1 s windows that nearly copy the window 0.5-2 s before them in the same
+    /// motion, the source's and the result's ([`crate::replays::quick_replays`]): a short loop
+    /// played over and over; the ratio is `None` when the source has none.
+    pub quick_replays: Comparison,
     /// The settings used.
     pub config: MetricsConfig,
 }
@@ -344,6 +348,14 @@ impl Evaluation {
                 opt(self.order, 3),
                 "rank corr.".into(),
                 "output time vs matched source time (1 = order kept, -1 = reversed)".into(),
+            ],
+            [
+                "quick replays".into(),
+                compare(&self.quick_replays, 3),
+                "share".into(),
+                format!(
+                    "{window} windows nearly copying the one 0.5-2 s before (short loops replayed)"
+                ),
             ],
         ];
         if let Some(own) = &p.own_rate {

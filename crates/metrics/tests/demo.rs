@@ -55,6 +55,7 @@ fn identity_scores_perfectly() {
         assert!((ratio(r) - 1.0).abs() < 1e-9, "{name}: {r:?}");
     }
     assert!(ratio(e.order) > 0.9999);
+    assert_eq!(e.quick_replays.ratio, Some(1.0));
     assert!(e.same_frame_time && e.length_ratio == 1.0);
     assert!(e.table().lines().count() >= 16);
     let json = serde_json::to_value(&e).unwrap();
@@ -151,6 +152,22 @@ fn expansions_count_appearances() {
     assert_eq!(e.distinctive.mean_appearances, Some(2.0));
     assert_eq!(e.distinctive.source_mean_appearances, Some(1.0));
     assert!((e.length_ratio - 2.0).abs() < 1e-12);
+}
+
+/// The jump figure's second 600..630 played five times in a row: about 3 s of windows copy the
+/// one a second before, above what the demo shows of that on its own (its common phrases
+/// repeat); the clip played twice over adds none (each frame comes back 38 s later).
+#[test]
+fn a_short_loop_played_over_and_over_is_a_quick_replay() {
+    let s = source();
+    let n = s.num_frames();
+    let looped: Vec<usize> = (0..600).chain((0..5).flat_map(|_| 600..630)).chain(630..n).collect();
+    let e = eval(&s, &s.select_frames(&looped));
+    let (own, result) = (e.quick_replays.source.unwrap(), e.quick_replays.result.unwrap());
+    assert!(result > own + 0.05, "{result} vs the source's {own}");
+    let twice: Vec<usize> = (0..n).chain(0..n).collect();
+    let e = eval(&s, &s.select_frames(&twice));
+    assert!((ratio(e.quick_replays.ratio) - 1.0).abs() < 0.05, "{:?}", e.quick_replays);
 }
 
 /// A distinctive window's nearest repeat is in the units of its best cost: a result made of the
