@@ -150,7 +150,7 @@ pub struct Evaluation {
     pub order: Option<f64>,
     /// Share of the 1 s windows that nearly copy the window 0.5-2 s before them in the same
     /// motion, the source's and the result's ([`crate::replays::quick_replays`]): a short loop
-    /// played over and over; the ratio is `None` when the source has none.
+    /// played over and over; the ratio is `None` when the source has none and the result some.
     pub quick_replays: Comparison,
     /// The settings used.
     pub config: MetricsConfig,
