@@ -23,7 +23,7 @@
 use mosum_motion::resample::sample;
 use mosum_motion::{DQuat, DVec3, Motion};
 
-use crate::runs::runs_where;
+use crate::runs::{distance_to_marked, runs_where};
 use crate::timemap::TimeMap;
 
 /// Largest local rotation difference (radians) at which a synthesized frame still counts as
@@ -97,27 +97,8 @@ fn tilt_matches(a: DQuat, b: DQuat, up: DVec3) -> bool {
 /// Weight ramps: 1 inside runs of `ok` frames, falling linearly to 0 over [`RAMP_FRAMES`]
 /// towards a frame that is not ok (and at the clip's ends only if not ok there).
 fn ramp(ok: &[bool]) -> Vec<f64> {
-    let n = ok.len();
-    let mut distance = vec![f64::INFINITY; n];
-    let mut last = None;
-    for k in 0..n {
-        if !ok[k] {
-            last = Some(k);
-        }
-        if let Some(l) = last {
-            distance[k] = (k - l) as f64;
-        }
-    }
-    last = None;
-    for k in (0..n).rev() {
-        if !ok[k] {
-            last = Some(k);
-        }
-        if let Some(l) = last {
-            distance[k] = distance[k].min((l - k) as f64);
-        }
-    }
-    distance.iter().map(|&d| (d / RAMP_FRAMES).min(1.0)).collect()
+    let not_ok: Vec<bool> = ok.iter().map(|o| !o).collect();
+    distance_to_marked(&not_ok).iter().map(|&d| (d / RAMP_FRAMES).min(1.0)).collect()
 }
 
 /// Clears the runs of `flags` shorter than `min_len`.

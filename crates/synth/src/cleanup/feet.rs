@@ -59,7 +59,7 @@ use mosum_motion::kinematics::pose;
 use mosum_motion::{DQuat, DVec3, EndOrientation, Motion, Pose, Skeleton, TwoBoneChain};
 
 use super::measure::JointPositions;
-use crate::runs::runs_where;
+use crate::runs::{distance_to_marked, runs_where};
 
 /// One leg to pin: an ankle with its chain, and maybe a toe.
 #[derive(Clone, Debug)]
@@ -729,31 +729,8 @@ fn reach(world: &Pose, chain: &TwoBoneChain) -> Option<(DVec3, f64)> {
 /// For each frame, how near the nearest marked frame of `marked` lies: 1 on one, falling
 /// linearly to 0 at `ramp` frames away (and beyond).
 fn near_share(marked: &[bool], ramp: usize) -> Vec<f64> {
-    let n = marked.len();
-    let mut distance = vec![usize::MAX; n];
-    let mut last = None;
-    for f in 0..n {
-        if marked[f] {
-            last = Some(f);
-        }
-        if let Some(m) = last {
-            distance[f] = f - m;
-        }
-    }
-    last = None;
-    for f in (0..n).rev() {
-        if marked[f] {
-            last = Some(f);
-        }
-        if let Some(m) = last {
-            distance[f] = distance[f].min(m - f);
-        }
-    }
     let ramp = ramp.max(1) as f64;
-    distance
-        .iter()
-        .map(|&d| if d == usize::MAX { 0.0 } else { (1.0 - d as f64 / ramp).max(0.0) })
-        .collect()
+    distance_to_marked(marked).iter().map(|&d| (1.0 - d / ramp).max(0.0)).collect()
 }
 
 /// `goal` for the ankle of `chain` in the pose `world`, eased short of the leg's full reach

@@ -113,6 +113,20 @@ fn pins_only() -> CleanupConfig {
     }
 }
 
+/// The (ankle, toe) joint indices of every pinnable leg of `setup` with a toe; at least two.
+fn toed_feet(setup: &Setup) -> Vec<(usize, usize)> {
+    let (legs, _) = feet::legs(setup.motion.skeleton(), &setup.feet);
+    let toed: Vec<(usize, usize)> = legs
+        .iter()
+        .filter_map(|leg| {
+            let toe = leg.toe?;
+            Some((setup.feet.joints[leg.ankle].joint, setup.feet.joints[toe].joint))
+        })
+        .collect();
+    assert!(toed.len() >= 2, "{} feet with toes", toed.len());
+    toed
+}
+
 /// Cleans `result` up with every foot in contact throughout and every frame but those of
 /// `gap` kept (copies of the source), pins only (no translation, evening or guard); returns
 /// the config used.
@@ -591,25 +605,18 @@ fn a_foot_between_kept_stretches_turns_no_faster_than_its_source() {
     let (gap_start, gap_end) = (gap.start, gap.end);
     let mut result = turned_root(&setup, &gap, 0.6);
     pin_across_gap(&setup, &mut result, &gap);
-    let (feet_joints, stats) = (&setup.feet, &setup.stats);
     let after = JointPositions::compute(&result);
-    let (legs, _) = feet::legs(result.skeleton(), feet_joints);
     let floor = measure::turn_floor(result.frame_time_secs());
-    let mut checked = 0;
-    for leg in &legs {
-        let Some(toe) = leg.toe else { continue };
-        let (ankle, toe) = (feet_joints.joints[leg.ankle].joint, feet_joints.joints[toe].joint);
+    for (ankle, toe) in toed_feet(&setup) {
         let direction = |f: usize| after.at(f, toe) - after.at(f, ankle);
         let apart = direction(gap_start - 1).angle_between(direction(gap_end));
         assert!(apart > 0.3, "the feet point apart: {apart} rad");
         let fastest = (gap_start..=gap_end)
             .map(|f| direction(f - 1).angle_between(direction(f)))
             .fold(0.0, f64::max);
-        let allowed = stats.largest_turns[ankle].max(floor);
+        let allowed = setup.stats.largest_turns[ankle].max(floor);
         assert!(fastest <= 1.1 * allowed, "ankle {ankle}: {fastest} rad against {allowed}");
-        checked += 1;
     }
-    assert!(checked >= 2, "{checked} feet with toes");
 }
 
 /// A body that turns 1.5 rad about up over its planted feet within a second (a pivot): each
@@ -630,11 +637,7 @@ fn a_body_turning_over_a_planted_foot_pivots_it_about_the_toe() {
     let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
     clean_up(&mut result, &contacts, body, feet_joints, stats, &pins_only()).unwrap();
     let after = JointPositions::compute(&result);
-    let (legs, _) = feet::legs(result.skeleton(), &setup.feet);
-    let mut checked = 0;
-    for leg in &legs {
-        let Some(toe) = leg.toe else { continue };
-        let (ankle, toe) = (setup.feet.joints[leg.ankle].joint, setup.feet.joints[toe].joint);
+    for (ankle, toe) in toed_feet(&setup) {
         let direction = |p: &JointPositions, f: usize| p.at(f, toe) - p.at(f, ankle);
         let mut widest: f64 = 0.0;
         for f in planted.clone() {
@@ -644,9 +647,7 @@ fn a_body_turning_over_a_planted_foot_pivots_it_about_the_toe() {
         }
         assert!(widest <= feet::MAX_FOOT_TWIST + 0.02, "ankle {ankle}: {widest} rad off");
         assert!(widest >= feet::MAX_FOOT_TWIST - 0.05, "ankle {ankle}: pivots only as needed");
-        checked += 1;
     }
-    assert!(checked >= 2, "{checked} feet with toes");
 }
 
 /// A locomotion summary that cut the source's turn away and walks on out of its range is held
