@@ -1,10 +1,10 @@
-//! Forward kinematics into one flat buffer (no per-frame allocation): world positions of every
-//! joint at every frame, the input of body-frame detection, foot detection and contact labels.
+//! Forward kinematics ([`mosum_motion::for_each_pose`]) into one flat buffer: world positions
+//! of every joint at every frame, the input of body-frame detection, foot detection and contact labels.
 
 use std::sync::Arc;
 
-use glam::{DQuat, DVec3};
-use mosum_motion::Motion;
+use glam::DVec3;
+use mosum_motion::{Motion, for_each_pose};
 
 /// World positions of all joints at all frames; (num_frames, num_joints) row-major, file units.
 #[derive(Clone, Debug)]
@@ -25,28 +25,15 @@ impl WorldPositions {
         let skeleton = motion.skeleton();
         let mut positions = Vec::with_capacity(num_frames * num_joints);
         let mut tips = Vec::with_capacity(num_frames * num_joints);
-        let mut rotations = vec![DQuat::IDENTITY; num_joints];
-        for frame in 0..num_frames {
-            let base = positions.len();
-            for joint in 0..num_joints {
-                let local_rotation = motion.rotation(frame, joint);
-                let local_translation = motion.translation(frame, joint);
-                let (position, rotation) = match skeleton.parent(joint) {
-                    None => (local_translation, local_rotation),
-                    Some(parent) => (
-                        positions[base + parent] + rotations[parent] * local_translation,
-                        rotations[parent] * local_rotation,
-                    ),
-                };
-                rotations[joint] = rotation;
-                positions.push(position);
-                let tip = match skeleton.joint(joint).end_site {
+        for_each_pose(motion, |_, world| {
+            positions.extend_from_slice(&world.positions);
+            tips.extend(world.positions.iter().zip(&world.rotations).enumerate().map(
+                |(joint, (&position, &rotation))| match skeleton.joint(joint).end_site {
                     Some(offset) => position + rotation * offset,
                     None => position,
-                };
-                tips.push(tip);
-            }
-        }
+                },
+            ));
+        });
         WorldPositions { num_frames, num_joints, positions, tips }
     }
 

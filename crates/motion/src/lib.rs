@@ -21,7 +21,7 @@ pub use ik::{
     BendHint, EndOrientation, IkError, TwoBoneChain, TwoBoneSolution, apply_two_bone_ik,
     soft_target, solve_two_bone, solve_two_bone_with,
 };
-pub use kinematics::{Pose, world_positions, world_positions_all};
+pub use kinematics::{Pose, for_each_pose, pose_into, world_positions, world_positions_all};
 pub use motion::{Motion, MotionError};
 pub use rotation::{Axis, EulerOrder, euler_to_quat, quat_to_euler};
 pub use skeleton::{Joint, Skeleton, SkeletonError};

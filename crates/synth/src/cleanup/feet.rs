@@ -55,8 +55,7 @@
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
 use mosum_motion::ik::{BendHint, apply_two_bone_ik_with_pose, soft_target};
-use mosum_motion::kinematics::pose;
-use mosum_motion::{DQuat, DVec3, EndOrientation, Motion, Pose, Skeleton, TwoBoneChain};
+use mosum_motion::{DQuat, DVec3, EndOrientation, Motion, Pose, Skeleton, TwoBoneChain, pose_into};
 
 use super::measure::JointPositions;
 use crate::runs::{distance_to_marked, runs_where};
@@ -489,13 +488,14 @@ pub(crate) fn pin(
     let n = motion.num_frames();
     let mut goals: Vec<Vec<Option<(DVec3, DQuat)>>> = vec![vec![None; n]; legs.len()];
     let mut beyond: Vec<Vec<bool>> = vec![vec![false; n]; legs.len()];
+    let mut world = Pose::empty();
     for frame in 0..n {
         if !leg_pins.iter().any(|(a, t)| {
             a.weight[frame] > 0.0 || t.as_ref().is_some_and(|t| t.weight[frame] > 0.0)
         }) {
             continue;
         }
-        let world = pose(motion, frame);
+        pose_into(motion, frame, &mut world);
         for (l, (leg, (ankle_pins, toe_pins))) in legs.iter().zip(&leg_pins).enumerate() {
             let toe = leg.toe.map(|t| feet.joints[t].joint);
             let Some((goal, rotation)) =
@@ -521,7 +521,7 @@ pub(crate) fn pin(
         if goals.iter().all(|g| g[frame].is_none()) {
             continue;
         }
-        let world = pose(motion, frame);
+        pose_into(motion, frame, &mut world);
         for (l, ((leg, last_bend), hinge)) in
             legs.iter().zip(&mut last_bend).zip(&hinges).enumerate()
         {
@@ -648,8 +648,9 @@ impl Hinge {
         let local = sum.normalize();
         // The sign: the side the knee sits on in those frames.
         let mut side = 0.0;
+        let mut world = Pose::empty();
         for &(frame, _) in &axes {
-            let world = pose(motion, frame);
+            pose_into(motion, frame, &mut world);
             let (root, knee, foot) =
                 (world.positions[upper], world.positions[mid], world.positions[chain.joints()[2]]);
             let Some(line) = (foot - root).try_normalize() else { continue };
@@ -790,8 +791,9 @@ pub(crate) fn keep_above_floor(
     let n = motion.num_frames();
     let hinges: Vec<Option<Hinge>> = legs.iter().map(|leg| Hinge::of(motion, &leg.chain)).collect();
     let mut deficits = vec![0.0f64; n];
+    let mut world = Pose::empty();
     for (frame, deficit) in deficits.iter_mut().enumerate() {
-        let mut world = pose(motion, frame);
+        pose_into(motion, frame, &mut world);
         let below = |world: &Pose, foot: usize| {
             floors[foot] - body.height(world.positions[feet.joints[foot].joint])
         };
@@ -814,7 +816,7 @@ pub(crate) fn keep_above_floor(
             }
         }
         if changed {
-            world = pose(motion, frame);
+            pose_into(motion, frame, &mut world);
         }
         *deficit = (0..feet.joints.len()).map(|foot| below(&world, foot)).fold(0.0, f64::max);
     }

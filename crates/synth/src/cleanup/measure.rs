@@ -6,7 +6,7 @@
 //! [`BodyFrame::plane`] coordinates, file units).
 
 use mosum_features::{BodyFrame, Contacts, FootJoints};
-use mosum_motion::kinematics::pose;
+use mosum_motion::for_each_pose;
 use mosum_motion::{DVec3, Motion, world_positions_all};
 use serde::{Deserialize, Serialize};
 
@@ -40,11 +40,10 @@ impl JointPositions {
             .collect();
         let num_joints = motion.num_joints() + sites.len();
         let mut positions = Vec::with_capacity(motion.num_frames() * num_joints);
-        for frame in 0..motion.num_frames() {
-            let pose = pose(motion, frame);
+        for_each_pose(motion, |_, pose| {
             positions.extend_from_slice(&pose.positions);
             positions.extend(sites.iter().filter_map(|&j| pose.end_site(motion, j)));
-        }
+        });
         JointPositions { num_frames: motion.num_frames(), num_joints, positions }
     }
 
