@@ -260,8 +260,8 @@ fn expansion_bound(clip: &Path) -> String {
 }
 
 /// How many times its source's largest turn a joint may turn in one frame before the bench
-/// lists it (the clean-up's evening margin, `mosum_synth::cleanup::measure::EVEN_TURN_MARGIN`;
-/// no issue bound).
+/// lists it (twice the clean-up's evening margin,
+/// `mosum_synth::cleanup::measure::EVEN_TURN_MARGIN`; no issue bound).
 const TURN_LISTED: f64 = 3.0;
 
 /// One result's figures.
@@ -494,7 +494,7 @@ fn main() {
     }
     println!(
         "\njoints turned faster than {TURN_LISTED}x their source's largest turn in one frame \
-         (no issue bound; the clean-up's evening margin) in {} of {results} results:",
+         (no issue bound; twice the clean-up's evening margin) in {} of {results} results:",
         turns.len()
     );
     for line in &turns {

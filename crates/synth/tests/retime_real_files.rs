@@ -766,7 +766,8 @@ fn an_expansion_replays_once_more_for_the_replays_to_take_the_slack() {
 /// largest turn in the input) where the pins' IK twisted a nearly straight leg about itself,
 /// and with that fixed a foot still turned 3.2 times its largest. Now no joint but the root
 /// (which the clean-up turns on purpose) turns in one frame more than the evening of pops
-/// allows (`EVEN_TURN_MARGIN` times its largest in the input; 2.7 times at most here).
+/// allows (`EVEN_TURN_MARGIN` times its largest in the input; `mosum eval`'s fastest turn at
+/// the input's rate, 1.26 times here, 1.84 with the margin at 3).
 #[test]
 fn a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows() {
     let test = "a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows";
@@ -797,7 +798,8 @@ fn assert_turns_within_the_evening_margin(motion: &Motion, result: &Motion) {
 /// passes straight, pinned where the pin bends it further (0.047). *Measured here* before the
 /// pins bent legs about the knee's hinge: the pinned knee swung round with that side, turning
 /// 0.14 rad in one frame, 5.4 times its largest in the input. Now no joint but the root turns
-/// in one frame more than the evening of pops allows (2.8 times its largest here).
+/// in one frame more than the evening of pops allows (`mosum eval`: 1.45 times its largest
+/// here, 2.72 with the margin at 3).
 #[test]
 fn a_pinned_leg_that_passes_straight_bends_about_its_knee() {
     let test = "a_pinned_leg_that_passes_straight_bends_about_its_knee";

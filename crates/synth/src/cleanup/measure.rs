@@ -196,7 +196,14 @@ pub fn turn(motion: &Motion, frame: usize, joint: usize) -> f64 {
 const MIN_TURN_SPEED: f64 = 1.0;
 /// How many times its source's largest turn the evening of pops lets a joint turn in one frame
 /// (`even`): a pin needs its leg to turn somewhat faster than the source did to reach it.
-pub const EVEN_TURN_MARGIN: f64 = 3.0;
+/// *Measured here* (quality bench, fastest joint turn over the source's, margin 3 -> 1.5, means
+/// over the results): whole clips, content 1.35 -> 1.23 (largest 2.42 -> 2.14) and at the
+/// input's rate 1.61 -> 1.28 (2.69 -> 1.89), patch 1.33 -> 1.25 and 1.71 -> 1.36; the short
+/// pieces, content 1.41 -> 1.32 (2.77 -> 2.41), patch 1.54 -> 1.40, but two patch pieces above
+/// 3x (3.45 and 3.49, none before: a nearly straight knee twisting where its pin is out of
+/// reach); foot sliding within 0.004 of the source's, nothing else moved by 0.03. At 2 a short
+/// patch piece's thigh swung 5.15x.
+pub const EVEN_TURN_MARGIN: f64 = 1.5;
 /// The same for the pop guard, which trades foot sliding for it (`guard`): only a snap or a flip
 /// (cmu_12_01_walk at 2x had turned a thigh by 1.85 rad, 28 times its largest).
 pub const GUARD_TURN_MARGIN: f64 = 6.0;
