@@ -754,7 +754,6 @@ pub(crate) fn polished_plan(
 /// [`UNIQUE_PRIORITY`] a plan is counted against. Returns the best plan, its protection, its
 /// settings, and the reasons the attempts before it fell short (each once), or
 /// [`RetimeError::NoPlan`] with every reason when none planned.
-#[allow(clippy::too_many_arguments)]
 fn first_plan(
     input: &PlanInput<'_>,
     attempts: &[(&[ScoredRange], &PlanConfig)],
