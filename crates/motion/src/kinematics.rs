@@ -38,7 +38,7 @@ pub fn pose(motion: &Motion, frame: usize) -> Pose {
 }
 
 /// [`pose`] into `out`, reusing its buffers: per-frame passes over long clips spent about a
-/// third of their forward kinematics allocating two vectors a frame (*measured here*: 2,192
+/// quarter of their forward kinematics allocating two vectors a frame (*measured here*: 2,192
 /// frames of 43 joints, 2.2 -> 1.7 ms a pass).
 pub fn pose_into(motion: &Motion, frame: usize, out: &mut Pose) {
     let n = motion.num_joints();
