@@ -1,5 +1,6 @@
 //! Forward kinematics ([`mosum_motion::for_each_pose`]) into one flat buffer: world positions
-//! of every joint at every frame, the input of body-frame detection, foot detection and contact labels.
+//! of every joint at every frame, the input of body-frame detection, foot detection and
+//! contact labels.
 
 use std::sync::Arc;
 
