@@ -39,12 +39,6 @@ fn turn_pops(result: &Motion, original: &Motion, largest: &[f64]) -> Vec<bool> {
         .map(|frame| {
             frame > 0
                 && allowance.iter().enumerate().any(|(joint, &allowed)| {
-                    // A joint the edits left alone at both frames turns as the original does,
-                    // which is allowed: no turn to measure (two arc cosines a joint and frame).
-                    let same = |f: usize| result.rotation(f, joint) == original.rotation(f, joint);
-                    if same(frame - 1) && same(frame) {
-                        return false;
-                    }
                     let allowed = allowed.max(measure::turn(original, frame, joint));
                     measure::turn(result, frame, joint) > allowed * (1.0 + 1e-6) + 1e-12
                 })
