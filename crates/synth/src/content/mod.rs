@@ -21,6 +21,7 @@ use crate::matrix::MatrixRef;
 use crate::patch::{self, PatchConfig, PatchStats, SearchMode};
 use crate::pipeline::{Progress, RetimeError, SPEED_PLAN_MAX_CELLS};
 use crate::plan::{self, CostTables, Plan, PlanConfig, PlanInput, ScoredRange, UserRange};
+use crate::runs::distance_to_marked;
 use crate::timemap::TimeMap;
 
 mod protect;
@@ -611,27 +612,9 @@ fn polish_weights(
         })
         .collect();
     let fade = radius.max(1) as f32;
-    let mut distance = vec![f32::INFINITY; n];
-    let mut last: Option<usize> = None;
-    for i in 0..n {
-        if is_protected[i] {
-            last = Some(i);
-        }
-        if let Some(p) = last {
-            distance[i] = (i - p) as f32;
-        }
-    }
-    last = None;
-    for i in (0..n).rev() {
-        if is_protected[i] {
-            last = Some(i);
-        }
-        if let Some(p) = last {
-            distance[i] = distance[i].min((p - i) as f32);
-        }
-    }
-    for (weight, d) in weights.iter_mut().zip(distance) {
-        let w = (d / fade).clamp(0.0, 1.0);
+    for (weight, d) in weights.iter_mut().zip(distance_to_marked(&is_protected)) {
+        // Whole frame counts (or infinity): exact in f32.
+        let w = (d as f32 / fade).clamp(0.0, 1.0);
         *weight = weight.min(w * w * (3.0 - 2.0 * w));
     }
     weights
