@@ -142,21 +142,15 @@ impl<'a> DiagonalScan<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mosum_features::{BodyConfig, BodyFrame};
-    use mosum_motion::demo::{DemoConfig, demo};
-    use mosum_synth::cleanup::JointPositions;
+    use crate::pose::DemoClips;
 
     /// The running window costs equal the direct sums along the diagonals.
     #[test]
     fn window_costs_match_direct_sums() {
-        let motion = demo(&DemoConfig::default()).motion;
-        let body = BodyFrame::detect(&motion, &BodyConfig::default()).unwrap();
+        let demo = DemoClips::new();
         let source_frames: Vec<usize> = (100..160).collect();
         let result_frames: Vec<usize> = (0..40).map(|i| 300 + (i * 7) % 50).collect();
-        let features = |frames: &[usize]| {
-            let clip = motion.select_frames(frames);
-            PoseFeatures::new(&clip, &JointPositions::compute(&clip), &body)
-        };
+        let features = |frames: &[usize]| demo.poses(frames);
         let (source, result) = (features(&source_frames), features(&result_frames));
         let n = 9;
         let mut scan = DiagonalScan::new(&result, &source, &[12, n, 12]);

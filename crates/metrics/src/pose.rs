@@ -79,6 +79,28 @@ pub fn frame_distance(a: &[f32], b: &[f32]) -> f32 {
     sums.iter().sum::<f32>().sqrt()
 }
 
+/// For tests: the demo motion and its body frame, whose frame selections give pose features.
+#[cfg(test)]
+pub(crate) struct DemoClips {
+    pub(crate) motion: Motion,
+    body: BodyFrame,
+}
+
+#[cfg(test)]
+impl DemoClips {
+    pub(crate) fn new() -> DemoClips {
+        let motion = mosum_motion::demo::demo(&mosum_motion::demo::DemoConfig::default()).motion;
+        let body = BodyFrame::detect(&motion, &mosum_features::BodyConfig::default()).unwrap();
+        DemoClips { motion, body }
+    }
+
+    /// The pose features of the demo's `frames`, in that order.
+    pub(crate) fn poses(&self, frames: &[usize]) -> PoseFeatures {
+        let clip = self.motion.select_frames(frames);
+        PoseFeatures::new(&clip, &JointPositions::compute(&clip), &self.body)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -51,20 +51,14 @@ pub fn quick_replays(poses: &PoseFeatures, fps: f64, window: usize, threshold: f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mosum_features::{BodyConfig, BodyFrame};
-    use mosum_motion::demo::{DemoConfig, demo};
-    use mosum_synth::cleanup::JointPositions;
+    use crate::pose::DemoClips;
 
     #[test]
     fn a_short_loop_played_over_and_over_is_a_quick_replay_and_a_copy_is_not() {
-        let source = demo(&DemoConfig::default()).motion;
-        let body = BodyFrame::detect(&source, &BodyConfig::default()).unwrap();
-        let share = |frames: &[usize]| {
-            let motion = source.select_frames(frames);
-            let poses = PoseFeatures::new(&motion, &JointPositions::compute(&motion), &body);
-            quick_replays(&poses, motion.fps(), 30, 0.015)
-        };
-        let n = source.num_frames();
+        let demo = DemoClips::new();
+        let share =
+            |frames: &[usize]| quick_replays(&demo.poses(frames), demo.motion.fps(), 30, 0.015);
+        let n = demo.motion.num_frames();
         let own = share(&(0..n).collect::<Vec<_>>());
         // The jump figure's second 600..630 five times in a row: the windows wholly inside the
         // last four passes, about 3 s of the 42 s, copy the one a second before.

@@ -120,21 +120,14 @@ impl TimeWarp {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pose::PoseFeatures;
-    use mosum_features::{BodyConfig, BodyFrame};
-    use mosum_motion::demo::{DemoConfig, demo};
-    use mosum_synth::cleanup::JointPositions;
+    use crate::pose::DemoClips;
 
     /// A copy follows the diagonal, a reversed clip the anti-diagonal, a clip with a cut jumps
     /// once.
     #[test]
     fn path_follows_copies_reversals_and_cuts() {
-        let motion = demo(&DemoConfig::default()).motion;
-        let body = BodyFrame::detect(&motion, &BodyConfig::default()).unwrap();
-        let features = |frames: &[usize]| {
-            let clip = motion.select_frames(frames);
-            PoseFeatures::new(&clip, &JointPositions::compute(&clip), &body)
-        };
+        let demo = DemoClips::new();
+        let features = |frames: &[usize]| demo.poses(frames);
         let source_frames: Vec<usize> = (200..500).collect();
         let source = features(&source_frames);
         let path_of = |frames: Vec<usize>| {
