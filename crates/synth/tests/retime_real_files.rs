@@ -809,3 +809,23 @@ fn a_pinned_leg_that_passes_straight_bends_about_its_knee() {
     let motion = whole.select_frames(&(0..frames.min(whole.num_frames())).collect::<Vec<_>>());
     assert_turns_within_the_evening_margin(&motion, &content_at_2x(&motion).motion);
 }
+
+/// formats/A_test.bvh's first 11 s (40 fps) at 2x, patch method: its standing feet count as in
+/// contact all 22 s, and the synthesized body shifts about over them. Pinned to the whole
+/// stance's mean, the feet lay out of the legs' reach on 864 leg-frames and a nearly straight
+/// knee, eased towards straight, twisted 3.49 times its largest turn in the input (`mosum
+/// eval`); following the stance's moving mean where its one place is out of reach
+/// (`CleanupConfig::long_stance_secs`), no joint but the root turns in one frame more than the
+/// evening of pops allows (`mosum eval`: 1.47).
+#[test]
+fn a_long_stance_out_of_reach_follows_the_body_without_twisting_the_knee() {
+    let test = "a_long_stance_out_of_reach_follows_the_body_without_twisting_the_knee";
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
+    let whole = load(&path);
+    let frames = (11.0 * whole.fps()).round() as usize;
+    let motion = sub_clip(&path, 0..frames);
+    let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::Patch(Default::default()));
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    assert_eq!(result.motion.num_frames(), 2 * motion.num_frames());
+    assert_turns_within_the_evening_margin(&motion, &result.motion);
+}

@@ -66,6 +66,24 @@ pub struct CleanupConfig {
     /// where the figure faces (a dance faces its audience). The patch method's speed check
     /// turns it on for its alternatives when every candidate plays too slowly.
     pub turn_in_place: bool,
+    /// A contact run of synthesized frames (none kept) at least this long, seconds, is pinned
+    /// to its foot's moving mean over a window this long instead of to one place; 0 pins every
+    /// run to one place. A stance that long is a body that patch synthesis shifts about over
+    /// its standing feet (copies of the source from a few places blended); held at the whole
+    /// run's mean, the foot left the leg out of reach and a nearly straight knee, eased towards
+    /// straight, twisted. Default 4. *Measured here* (the quality bench, patch method, session
+    /// 22): formats/A_test's first 11 s at 2x (its feet in contact all 22 s) fastest joint
+    /// turn 3.49 -> 1.47 times its source's (a knee), distinctive windows intact 0.85 -> 1.00;
+    /// the short pieces' fastest turn mean 1.40 -> 1.35, largest 3.49 -> 2.42, windows intact
+    /// 0.54 -> 0.57, foot sliding 0.12 -> 0.16 of the source's (largest 0.66 -> 0.77:
+    /// test_mocapbank's first 8 s at 2x, from 0.08, its windows intact 0.00 -> 0.74); whole
+    /// clips windows intact 0.56 -> 0.59, sliding 0.20 -> 0.23, fastest turn 1.25 -> 1.27.
+    /// From 3 s, the first 5 s of cmu_05_20_daz at 2x turned a shin 3.65x (2.79 before); from
+    /// 2 s (a 2 s window) test_mocapbank's feet slid 0.93 of the source's; from 6 s A_test's
+    /// knee turned 2.88x. Held to the run's mean height instead (the window across the floor
+    /// only), A_test's knee turned 3.09x. The content method's runs hold kept frames: none
+    /// moved.
+    pub long_stance_secs: f64,
 }
 
 impl Default for CleanupConfig {
@@ -79,6 +97,7 @@ impl Default for CleanupConfig {
             translation: TranslationMode::Auto,
             turn_back: true,
             turn_in_place: false,
+            long_stance_secs: 4.0,
         }
     }
 }
@@ -92,7 +111,27 @@ impl CleanupConfig {
                 reason: format!("must lie in [0, 10] seconds, got {}", self.ease_secs),
             });
         }
+        if !(self.long_stance_secs.is_finite() && self.long_stance_secs >= 0.0) {
+            return Err(CleanupError::Config {
+                field: "long_stance_secs",
+                reason: format!("must be a finite number >= 0, got {}", self.long_stance_secs),
+            });
+        }
         Ok(())
+    }
+
+    /// [`CleanupConfig::long_stance_secs`] in whole frames at `frame_time_secs` seconds per
+    /// frame (at least 2; 0 when off), at most [`MAX_EASE_FRAMES`].
+    pub fn long_stance_frames(&self, frame_time_secs: f64) -> usize {
+        if self.long_stance_secs <= 0.0 {
+            return 0;
+        }
+        let frames = self.long_stance_secs / frame_time_secs;
+        if frames.is_finite() {
+            (frames.round() as usize).clamp(2, MAX_EASE_FRAMES)
+        } else {
+            MAX_EASE_FRAMES
+        }
     }
 
     /// The ease length in whole frames at `frame_time_secs` seconds per frame, at most
@@ -127,6 +166,12 @@ mod tests {
         assert!(CleanupConfig::default().validate().is_ok());
         let bad = CleanupConfig { ease_secs: f64::NAN, ..CleanupConfig::default() };
         assert!(matches!(bad.validate(), Err(CleanupError::Config { field: "ease_secs", .. })));
+        let bad = CleanupConfig { long_stance_secs: -1.0, ..CleanupConfig::default() };
+        let field = "long_stance_secs";
+        assert!(matches!(bad.validate(), Err(CleanupError::Config { field: f, .. }) if f == field));
+        assert_eq!(CleanupConfig::default().long_stance_frames(1.0 / 30.0), 120);
+        let off = CleanupConfig { long_stance_secs: 0.0, ..CleanupConfig::default() };
+        assert_eq!(off.long_stance_frames(1.0 / 30.0), 0);
         let parsed: CleanupConfig =
             serde_json::from_str(r#"{"translation": "in_place", "pin_feet": false}"#).unwrap();
         assert_eq!(parsed.translation, TranslationMode::InPlace);

@@ -15,9 +15,10 @@
 //! floor, which the root then keeps.
 //!
 //! # Targets and ease
-//! Per foot joint and contact run, the target is the joint's mean world position over the run,
-//! its height raised to the joint's floor; inside the run the joint is put exactly there (when
-//! reachable). In the `E` frames before (after) a run, the correction that the run's first
+//! Per foot joint and contact run, the target is the joint's mean world position over the run
+//! (over a sliding window of 4 s for a run of at least that many synthesized frames, see
+//! [`super::CleanupConfig::long_stance_secs`]), its height raised to the joint's floor; inside the run the joint is put
+//! exactly there (when reachable). In the `E` frames before (after) a run, the correction that the run's first
 //! (last) frame needed is added with the weight `2x^3 - 3x^2 + 1`, `x = k / (E + 1)` at `k`
 //! frames from the run, so the swing keeps its shape and nothing changes where the correction
 //! is zero; where the eases of two runs overlap, their weighted corrections are averaged when
@@ -122,6 +123,34 @@ pub(crate) fn legs(skeleton: &Skeleton, feet: &FootJoints) -> (Vec<Leg>, usize) 
 /// frame (longer eases for larger corrections, so that the pop guard need not undo them).
 const PIN_STEP_SHARE: f64 = 0.5;
 
+/// A long contact run's pin targets at its frames `start..end` (see
+/// [`super::CleanupConfig::long_stance_secs`]): the mean of `joint`'s positions over the frames
+/// within `half` of each (those of the run), its height raised to `floor`. The mean moves as the
+/// window slides, so the foot creeps where the body drifts over it (and rises where its heel
+/// does over seconds) instead of standing out of the leg's reach.
+fn moving_mean(
+    positions: &JointPositions,
+    joint: usize,
+    (start, end): (usize, usize),
+    half: usize,
+    body: &BodyFrame,
+    floor: f64,
+) -> Vec<DVec3> {
+    let up = body.up.unit();
+    let mut prefix = Vec::with_capacity(end - start + 1);
+    prefix.push(DVec3::ZERO);
+    for frame in start..end {
+        prefix.push(prefix[frame - start] + positions.at(frame, joint));
+    }
+    (start..end)
+        .map(|frame| {
+            let (a, b) = (frame.saturating_sub(half).max(start), (frame + half + 1).min(end));
+            let mean = (prefix[b - start] - prefix[a - start]) / (b - a) as f64;
+            mean + up * (floor - body.height(mean)).max(0.0)
+        })
+        .collect()
+}
+
 /// What the pins may add to a foot in one frame, from the source: its largest frame step and
 /// its joints' largest turns.
 #[derive(Clone, Copy, Debug)]
@@ -195,7 +224,9 @@ fn runs(contacts: &Contacts, foot: usize) -> Vec<(usize, usize)> {
 /// (`limits.step`) where 2 to `ease_frames + 1` frames allow, and, with a `partner`, as slowly
 /// as the larger move of the two joints needs and the foot's turn between the two places
 /// allows (so both joints move together and the foot turns no faster than the source's
-/// largest turn of its ankle). Any other run is pinned to its mean position. The ease into and
+/// largest turn of its ankle). A run of `long_run` frames or more without kept frames follows
+/// its foot's moving mean over a window that long ([`moving_mean`]; 0: none does); any other
+/// run is pinned to its mean position. The ease into and
 /// out of a run lasts `ease_frames`, longer for a correction that would otherwise step further
 /// than [`PIN_STEP_SHARE`] of `limits.step` in one frame.
 #[allow(clippy::too_many_arguments)]
@@ -210,6 +241,7 @@ fn pins(
     keep: &[bool],
     slide_cap: Option<f64>,
     limits: &StepLimits<'_>,
+    long_run: usize,
 ) -> (Pins, usize) {
     let largest_step = limits.step;
     let step_budget = PIN_STEP_SHARE * largest_step;
@@ -236,6 +268,11 @@ fn pins(
             let Some(capped) = &capped else { continue };
             for (&frame, &p) in kept.iter().zip(capped) {
                 inside[frame] = Some(p);
+            }
+        } else if kept.is_empty() && long_run > 0 && end - start >= long_run {
+            let targets = moving_mean(positions, joint, (start, end), long_run / 2, body, floor);
+            for (slot, target) in inside[start..end].iter_mut().zip(targets) {
+                *slot = Some(target);
             }
         } else {
             inside[start..end].fill(Some(target));
@@ -449,11 +486,13 @@ pub(crate) fn pin(
     keep: &[bool],
     slide_cap: Option<f64>,
     limits: &StepLimits<'_>,
+    long_run: usize,
 ) -> PinOutcome {
     let positions = JointPositions::compute(motion);
     let mut outcome = PinOutcome::default();
-    let mut leg_pins = Vec::with_capacity(legs.len());
-    for leg in legs {
+    // A leg's pins: a foot with a toe has each joint's pins again with the other's (where both
+    // stand at their kept frames), so that they move together between kept stretches.
+    let leg_pins_of = |leg: &Leg, long_run: usize| -> (LegPins, usize) {
         let turn = limits.turn(feet.joints[leg.ankle].joint);
         let make = |foot: usize, partner: Option<Partner<'_>>| {
             pins(
@@ -467,56 +506,66 @@ pub(crate) fn pin(
                 keep,
                 slide_cap,
                 limits,
+                long_run,
             )
         };
-        // A foot with a toe: each joint's pins again with the other's (where both stand at
-        // their kept frames), so that they move together between kept stretches.
-        let (mut ankle, pinned) = make(leg.ankle, None);
-        outcome.runs += pinned;
+        let (mut ankle, mut pinned) = make(leg.ankle, None);
         let toe = leg.toe.map(|t| {
-            let (first, pinned) = make(t, None);
-            outcome.runs += pinned;
+            let (first, toe_runs) = make(t, None);
+            pinned += toe_runs;
             let toe = make(t, Some(Partner { inside: &ankle.inside, turn })).0;
             ankle = make(leg.ankle, Some(Partner { inside: &first.inside, turn })).0;
             toe
         });
-        leg_pins.push((ankle, toe));
+        ((ankle, toe), pinned)
+    };
+    let mut leg_pins = Vec::with_capacity(legs.len());
+    for leg in legs {
+        let (pins, pinned) = leg_pins_of(leg, 0);
+        outcome.runs += pinned;
+        leg_pins.push(pins);
     }
     // Where each leg's foot goes, frame by frame (ankle goal and foot rotation), from the pose
     // before the pins: the legs' chains are disjoint, so pinning one leaves the others' alone.
-    let tiny = 1e-9 * body.body_height;
     let n = motion.num_frames();
     let mut goals: Vec<Vec<Option<(DVec3, DQuat)>>> = vec![vec![None; n]; legs.len()];
     let mut beyond: Vec<Vec<bool>> = vec![vec![false; n]; legs.len()];
-    let mut world = Pose::empty();
-    for frame in 0..n {
-        if !leg_pins.iter().any(|(a, t)| {
-            a.weight[frame] > 0.0 || t.as_ref().is_some_and(|t| t.weight[frame] > 0.0)
-        }) {
-            continue;
-        }
-        pose_into(motion, frame, &mut world);
-        for (l, (leg, (ankle_pins, toe_pins))) in legs.iter().zip(&leg_pins).enumerate() {
-            let toe = leg.toe.map(|t| feet.joints[t].joint);
-            let Some((goal, rotation)) =
-                foot_goal(&world, leg, toe, ankle_pins, toe_pins.as_ref(), frame)
-            else {
-                continue;
-            };
-            let a = world.positions[leg.chain.joints()[2]];
-            let foot_rotation = world.rotations[leg.chain.joints()[2]];
-            if (goal - a).length() <= tiny && rotation.angle_between(foot_rotation) <= 1e-12 {
-                continue;
+    let every = vec![true; legs.len()];
+    let targets = FootTargets { legs, feet, tiny: 1e-9 * body.body_height };
+    targets.find(motion, &leg_pins, &every, &mut goals, &mut beyond);
+    // A leg with a long stance of synthesized frames whose one place lies out of its reach
+    // follows the stance's moving mean instead (see `CleanupConfig::long_stance_secs`).
+    if long_run > 0 {
+        let redo: Vec<bool> = legs
+            .iter()
+            .zip(&beyond)
+            .map(|(leg, beyond)| {
+                let long_stances = |foot: usize| {
+                    runs(contacts, foot).into_iter().filter(|&(start, end)| {
+                        end - start >= long_run
+                            && !(start..end).any(|f| keep.get(f).copied().unwrap_or(false))
+                    })
+                };
+                let out_of_reach =
+                    |(start, end): (usize, usize)| beyond[start..end].contains(&true);
+                long_stances(leg.ankle).any(out_of_reach)
+                    || leg.toe.is_some_and(|toe| long_stances(toe).any(out_of_reach))
+            })
+            .collect();
+        if redo.contains(&true) {
+            for (l, leg) in legs.iter().enumerate().filter(|&(l, _)| redo[l]) {
+                leg_pins[l] = leg_pins_of(leg, long_run).0;
+                goals[l].fill(None);
+                beyond[l].fill(false);
             }
-            beyond[l][frame] = reach(&world, &leg.chain)
-                .is_some_and(|(hip, length)| (goal - hip).length() > length);
-            goals[l][frame] = Some((goal, rotation));
+            targets.find(motion, &leg_pins, &redo, &mut goals, &mut beyond);
         }
     }
     let ramp = ((SOFT_REACH_RAMP_SECS / motion.frame_time_secs()).round() as usize).max(1);
     let softness: Vec<Vec<f64>> = beyond.iter().map(|b| near_share(b, ramp)).collect();
     let hinges: Vec<Option<Hinge>> = legs.iter().map(|leg| Hinge::of(motion, &leg.chain)).collect();
     let mut last_bend = vec![DVec3::ZERO; legs.len()];
+    let mut world = Pose::empty();
     for frame in 0..n {
         if goals.iter().all(|g| g[frame].is_none()) {
             continue;
@@ -550,6 +599,64 @@ pub(crate) fn pin(
         }
     }
     outcome
+}
+
+/// A leg's pins: its ankle's, and its toe's where it has one.
+type LegPins = (Pins, Option<Pins>);
+
+/// What [`FootTargets::find`] needs of the legs.
+struct FootTargets<'a> {
+    legs: &'a [Leg],
+    feet: &'a FootJoints,
+    /// A goal closer than this to the ankle (file units), with the foot's own rotation, is no
+    /// change.
+    tiny: f64,
+}
+
+impl FootTargets<'_> {
+    /// For each leg marked in `which`, where its foot goes at each frame by its pins
+    /// (`goals`, ankle goal and foot rotation; `None` where nothing changes) and whether that
+    /// lies beyond the leg's reach (`beyond`), from the pose of `motion` before the pins.
+    fn find(
+        &self,
+        motion: &Motion,
+        leg_pins: &[LegPins],
+        which: &[bool],
+        goals: &mut [Vec<Option<(DVec3, DQuat)>>],
+        beyond: &mut [Vec<bool>],
+    ) {
+        let mut world = Pose::empty();
+        for frame in 0..motion.num_frames() {
+            let pinned = |(a, t): &LegPins| {
+                a.weight[frame] > 0.0 || t.as_ref().is_some_and(|t| t.weight[frame] > 0.0)
+            };
+            if !leg_pins.iter().zip(which).any(|(pins, &w)| w && pinned(pins)) {
+                continue;
+            }
+            pose_into(motion, frame, &mut world);
+            for (l, (leg, (ankle_pins, toe_pins))) in self.legs.iter().zip(leg_pins).enumerate() {
+                if !which[l] {
+                    continue;
+                }
+                let toe = leg.toe.map(|t| self.feet.joints[t].joint);
+                let Some((goal, rotation)) =
+                    foot_goal(&world, leg, toe, ankle_pins, toe_pins.as_ref(), frame)
+                else {
+                    continue;
+                };
+                let a = world.positions[leg.chain.joints()[2]];
+                let foot_rotation = world.rotations[leg.chain.joints()[2]];
+                if (goal - a).length() <= self.tiny
+                    && rotation.angle_between(foot_rotation) <= 1e-12
+                {
+                    continue;
+                }
+                beyond[l][frame] = reach(&world, &leg.chain)
+                    .is_some_and(|(hip, length)| (goal - hip).length() > length);
+                goals[l][frame] = Some((goal, rotation));
+            }
+        }
+    }
 }
 
 /// Where `leg`'s ankle goes at `frame` of the pose `world` and how its foot turns, by its

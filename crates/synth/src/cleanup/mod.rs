@@ -10,7 +10,8 @@
 //!    without a slow drift; for locomotion its travel per second matches the source's, and a
 //!    result longer than its source turns round where it would leave the source's floor range
 //!    (`turn`), so it stays on the source's floor at the source's pace;
-//! 2. **feet** ([`feet`]): each contact run of each foot joint is pinned to its mean position,
+//! 2. **feet** ([`feet`]): each contact run of each foot joint is pinned to its mean position
+//!    (a long synthesized one to its moving mean),
 //!    eased in and out, and solved with [`mosum_motion::apply_two_bone_ik`]; this also removes
 //!    the sliding that step 1 introduced;
 //! 3. **floor**: no foot joint ends below its lowest height in the source (the ankle is raised
@@ -274,6 +275,7 @@ pub fn clean_up_keeping(
                 turns: &source.largest_turns,
                 turn_floor: measure::turn_floor(result.frame_time_secs()),
             },
+            config.long_stance_frames(result.frame_time_secs()),
         );
     }
     let frames_lifted = if config.keep_above_floor {

@@ -848,7 +848,10 @@ fn a_knee_pulled_out_of_reach_eases_instead_of_snapping_straight() {
     let feet = setup.feet.joints.len();
     let contacts = Contacts::from_labels(n, feet, vec![true; n * feet]).unwrap();
     let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
-    clean_up(&mut result, &contacts, body, feet_joints, stats, &pins_only()).unwrap();
+    // One pin for the whole clip's stance (a long stance's moving mean would rise with the
+    // body and stay within reach).
+    let config = CleanupConfig { long_stance_secs: 0.0, ..pins_only() };
+    clean_up(&mut result, &contacts, body, feet_joints, stats, &config).unwrap();
     let after = JointPositions::compute(&result);
     let (legs, _) = feet::legs(result.skeleton(), feet_joints);
     assert!(legs.len() >= 2, "{} legs", legs.len());
@@ -869,5 +872,74 @@ fn a_knee_pulled_out_of_reach_eases_instead_of_snapping_straight() {
         assert!(bend(0) > 0.5, "knee {knee} bent {} of its own", bend(0));
         assert!(least > 0.02, "knee {knee}: {least} rad at its straightest");
         assert!(fastest < 0.05, "knee {knee}: {fastest} rad in one frame");
+    }
+}
+
+/// A stance of 4 s or more (all synthesized) whose one place lies out of the leg's reach follows
+/// its foot's moving mean: under a body that creeps one body height across the floor over the
+/// clip (38 s), each pinned ankle stays near where the body puts it and at one height, moving
+/// at the creep's pace; a shorter stance stands at one place.
+#[test]
+fn a_long_stance_creeps_with_the_body_and_a_short_one_stands_still() {
+    let setup = Setup::still();
+    let n = setup.motion.num_frames();
+    let second = setup.motion.fps().round() as usize;
+    assert!(n > 20 * second, "{n} frames");
+    let height = setup.body.body_height;
+    let (across, _) = setup.body.up.plane_axes();
+    let drift = |f: usize| across * (height * f as f64 / (n - 1) as f64);
+    let drifted = shift_root(&setup.motion, drift);
+    let before = JointPositions::compute(&drifted);
+    let (legs, _) = feet::legs(drifted.skeleton(), &setup.feet);
+    assert!(legs.len() >= 2, "{} legs", legs.len());
+    let feet = setup.feet.joints.len();
+    let short = 100..100 + 3 * second;
+    for (labels, long) in [(vec![true; n * feet], true), (vec![false; n * feet], false)] {
+        let mut labels = labels;
+        if !long {
+            for frame in short.clone() {
+                labels[frame * feet..(frame + 1) * feet].fill(true);
+            }
+        }
+        let contacts = Contacts::from_labels(n, feet, labels).unwrap();
+        let mut result = drifted.clone();
+        let (body, feet_joints, stats) = (&setup.body, &setup.feet, &setup.stats);
+        let report =
+            clean_up(&mut result, &contacts, body, feet_joints, stats, &pins_only()).unwrap();
+        assert_eq!(report.unreached, 0, "{report:?}");
+        if long {
+            // Held at one place, the stance is out of the legs' reach.
+            let mut held = drifted.clone();
+            let config = CleanupConfig { long_stance_secs: 0.0, ..pins_only() };
+            let report = clean_up(&mut held, &contacts, body, feet_joints, stats, &config);
+            assert!(report.unwrap().unreached > n / 2);
+        }
+        let after = JointPositions::compute(&result);
+        for leg in &legs {
+            let ankle = leg.chain.joints()[2];
+            let frames = if long { 0..n } else { short.clone() };
+            let at = |f: usize| after.at(f, ankle);
+            let (mut off, mut rise, mut step) = (0.0f64, 0.0f64, 0.0f64);
+            for f in frames.clone() {
+                let planar = |p: DVec3| p - setup.body.up.unit() * setup.body.height(p);
+                off = off.max((planar(at(f)) - planar(before.at(f, ankle))).length() / height);
+                rise = rise
+                    .max((setup.body.height(at(f)) - setup.body.height(at(frames.start))).abs());
+                if f > frames.start {
+                    step = step.max((at(f) - at(f - 1)).length() / height);
+                }
+            }
+            assert!(rise < 1e-6 * height, "ankle {ankle}: height moved {rise}");
+            if long {
+                // The moving mean lags the creep by half its window's clipped half at the
+                // clip's ends (1 s of 38: 0.026 body heights), and steps at its pace (half of
+                // it there); the whole stance's mean lay 0.5 body heights off at the ends.
+                let pace = 1.0 / (n - 1) as f64;
+                assert!(off < 0.03, "ankle {ankle}: {off} body heights off the body's");
+                assert!(step > 0.9 * pace && step < 1.1 * pace, "ankle {ankle}: step {step}");
+            } else {
+                assert!(step < 1e-9, "ankle {ankle}: moved {step} body heights in a frame");
+            }
+        }
     }
 }
