@@ -66,23 +66,27 @@ pub struct CleanupConfig {
     /// where the figure faces (a dance faces its audience). The patch method's speed check
     /// turns it on for its alternatives when every candidate plays too slowly.
     pub turn_in_place: bool,
-    /// A contact run of synthesized frames (none kept) at least this long, seconds, is pinned
-    /// to its foot's moving mean over a window this long instead of to one place; 0 pins every
-    /// run to one place. A stance that long is a body that patch synthesis shifts about over
-    /// its standing feet (copies of the source from a few places blended); held at the whole
-    /// run's mean, the foot left the leg out of reach and a nearly straight knee, eased towards
-    /// straight, twisted. Default 4. *Measured here* (the quality bench, patch method, session
-    /// 22): formats/A_test's first 11 s at 2x (its feet in contact all 22 s) fastest joint
-    /// turn 3.49 -> 1.47 times its source's (a knee), distinctive windows intact 0.85 -> 1.00;
-    /// the short pieces' fastest turn mean 1.40 -> 1.35, largest 3.49 -> 2.42, windows intact
-    /// 0.54 -> 0.57, foot sliding 0.12 -> 0.16 of the source's (largest 0.66 -> 0.77:
-    /// test_mocapbank's first 8 s at 2x, from 0.08, its windows intact 0.00 -> 0.74); whole
-    /// clips windows intact 0.56 -> 0.59, sliding 0.20 -> 0.23, fastest turn 1.25 -> 1.27.
-    /// From 3 s, the first 5 s of cmu_05_20_daz at 2x turned a shin 3.65x (2.79 before); from
-    /// 2 s (a 2 s window) test_mocapbank's feet slid 0.93 of the source's; from 6 s A_test's
-    /// knee turned 2.88x. Held to the run's mean height instead (the window across the floor
-    /// only), A_test's knee turned 3.09x. The content method's runs hold kept frames: none
-    /// moved.
+    /// A contact run of synthesized frames (none kept) at least this long, seconds, whose one
+    /// pin (its mean) lies out of the leg's reach on some frame, is pinned to its foot's moving
+    /// mean over a window this long instead (see `feet`); 0 pins every run to one place. A
+    /// stance that long is a body that patch synthesis shifts about over its standing feet
+    /// (copies of the source from a few places blended): held at the whole run's mean, the foot
+    /// left the leg out of reach and a nearly straight knee, eased towards straight, twisted.
+    /// Default 4. *Measured here* (the quality bench, patch method, session 22): the first 11 s
+    /// of formats/A_test at 2x (its feet in contact all 22 s) fastest joint turn 3.49 -> 1.47
+    /// times its source's (a knee), distinctive windows intact 0.85 -> 1.00; the short pieces'
+    /// fastest turn mean 1.40 -> 1.35, largest 3.49 -> 2.42, windows intact 0.54 -> 0.57, foot
+    /// sliding 0.12 -> 0.15 of the source's (largest 0.66 -> 0.77: test_mocapbank's first 8 s
+    /// at 2x, from 0.08, its windows intact 0.00 -> 0.74); whole clips windows intact 0.56 ->
+    /// 0.56, sliding 0.20 -> 0.22, fastest turn 1.25 -> 1.27 (the speed check keeps another of
+    /// ballet's 0.5x candidates, 0.99 of the source's speed instead of 1.01: intact 0.42 ->
+    /// 0.33). The content method's runs hold kept frames: none moved. Every long run followed
+    /// its moving mean at first; the demo's tests then showed a body swaying under its planted
+    /// feet sway the feet too (sliding 0.0039 body heights a second, the source's 0.00001), so
+    /// only runs out of reach do. Of that first version: from 3 s, the first 5 s of
+    /// cmu_05_20_daz at 2x turned a shin 3.65x (2.79 before); from 2 s, test_mocapbank's feet
+    /// slid 0.93 of the source's; from 6 s, A_test's knee turned 2.88x; held at the run's mean
+    /// height (the window across the floor only), 3.09x.
     pub long_stance_secs: f64,
 }
 
