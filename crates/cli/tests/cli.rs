@@ -608,6 +608,7 @@ fn fit_warns_of_unique_segments_it_could_not_play_whole() {
     let short = fit("0.2", false);
     assert!(short.contains("warning: demo: ") && short.contains(" of the 3 unique segments"));
     assert!(short.contains("the result 7.60 s) not played whole: "), "{short}");
+    assert!(short.contains("% of it played)"), "{short}");
     assert_eq!(fit("0.2", true), "");
     let held = fit("0.4", false);
     assert!(!held.contains("warning"), "{held}");

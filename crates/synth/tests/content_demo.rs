@@ -105,8 +105,8 @@ fn every_length_is_exact() {
 }
 
 /// The report says which unique segments the result plays whole, as the result's time map
-/// shows: all of them at 40%; at 20% (7.6 s for 11 s of figures) not all, and the shortfall
-/// sentence names the ones it cut, in seconds.
+/// shows, and how much of each it plays: all of them at 40%; at 20% (7.6 s for 11 s of
+/// figures) not all, and the shortfall sentence names the ones it cut, in seconds.
 #[test]
 fn the_report_says_which_unique_segments_are_played_whole() {
     for (scale, all_kept) in [(0.4, true), (0.2, false)] {
@@ -115,8 +115,12 @@ fn the_report_says_which_unique_segments_are_played_whole() {
         assert!(!content.unique_segments.is_empty());
         let times = result.time_map.times();
         for s in &content.unique_segments {
-            let whole = plays(times, s.frames.clone()).iter().all(|&c| c > 0);
+            let counts = plays(times, s.frames.clone());
+            let whole = counts.iter().all(|&c| c > 0);
             assert_eq!(s.kept, whole, "scale {scale}: {s:?}");
+            // The demo is planned at its own rate, so the shares agree exactly.
+            let share = counts.iter().filter(|&&c| c > 0).count() as f64 / counts.len() as f64;
+            assert_eq!(s.played, share, "scale {scale}: {s:?}");
         }
         let fps = demo.motion.fps();
         let shortfall = content.shortfall(fps, result.motion.duration_secs());

@@ -121,6 +121,8 @@ pub struct ProtectedOutcome {
     pub score: f32,
     /// Every frame of it played (at least once) by the plan.
     pub kept: bool,
+    /// Share of its frames that the plan plays (at least once), in [0, 1].
+    pub played: f64,
 }
 
 /// What content-aware retiming decided, for the report.
@@ -163,7 +165,15 @@ impl ContentReport {
             .unique_segments
             .iter()
             .filter(|s| !s.kept)
-            .map(|s| format!("{:.2}-{:.2} s", secs(s.frames.start), secs(s.frames.end)))
+            .map(|s| {
+                let (start, end) = (secs(s.frames.start), secs(s.frames.end));
+                if s.played <= 0.0 {
+                    return format!("{start:.2}-{end:.2} s (dropped)");
+                }
+                // Floored, so that a segment short of a frame or two never reads as 100%.
+                let played = (s.played * 100.0).floor();
+                format!("{start:.2}-{end:.2} s ({played:.0}% of it played)")
+            })
             .collect();
         let total: f64 = self.unique_segments.iter().map(|s| secs(s.frames.len())).sum();
         // What was given up, and why, is the report's `relaxed` list.
@@ -185,7 +195,8 @@ impl ContentReport {
 }
 
 /// `outcomes` with `kept` set where `plan` plays every frame of the matching range of `frames`
-/// (synthesis rate; a frame counts where an output frame's source time rounds to it).
+/// (synthesis rate; a frame counts where an output frame's source time rounds to it), and
+/// `played` to the share of those frames it plays.
 fn kept_by(
     outcomes: &[ProtectedOutcome],
     frames: &[Range<usize>],
@@ -200,9 +211,13 @@ fn kept_by(
     outcomes
         .iter()
         .zip(frames)
-        .map(|(outcome, range)| ProtectedOutcome {
-            kept: range.clone().all(|f| played.get(f).copied().unwrap_or(false)),
-            ..outcome.clone()
+        .map(|(outcome, range)| {
+            let count = range.clone().filter(|&f| played.get(f).copied().unwrap_or(false)).count();
+            ProtectedOutcome {
+                kept: count == range.len(),
+                played: if range.is_empty() { 1.0 } else { count as f64 / range.len() as f64 },
+                ..outcome.clone()
+            }
         })
         .collect()
 }
@@ -1129,6 +1144,7 @@ pub(crate) fn retime_content(
                 ..(s.end_frame as f64 * scale).round() as usize,
             score: s.score,
             kept: false,
+            played: 0.0,
         })
         .collect();
     let unique_frames: Vec<Range<usize>> =
