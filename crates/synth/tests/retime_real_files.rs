@@ -780,12 +780,17 @@ fn a_pinned_walk_turns_no_joint_faster_than_the_clean_up_allows() {
 /// after the one-frame lead-in of `motion` (a clip that starts with a T-pose frame), more than
 /// `EVEN_TURN_MARGIN` times its largest turn in `motion` without the lead-in.
 fn assert_turns_within_the_evening_margin(motion: &Motion, result: &Motion) {
-    use mosum_synth::cleanup::measure::{EVEN_TURN_MARGIN, largest_turns, turn};
+    assert_turns_within(motion, result, mosum_synth::cleanup::measure::EVEN_TURN_MARGIN);
+}
+
+/// [`assert_turns_within_the_evening_margin`] with `margin` times the largest turn instead.
+fn assert_turns_within(motion: &Motion, result: &Motion, margin: f64) {
+    use mosum_synth::cleanup::measure::{largest_turns, turn};
     let (working, _) = mosum_synth::reference::without_reference_pose(motion).expect("a T-pose");
     let largest = largest_turns(&working);
     let floor = motion.frame_time_secs();
     for (joint, &largest) in largest.iter().enumerate().skip(1) {
-        let allowed = (EVEN_TURN_MARGIN * largest).max(floor) * (1.0 + 1e-6);
+        let allowed = (margin * largest).max(floor) * (1.0 + 1e-6);
         for frame in 2..result.num_frames() {
             let turned = turn(result, frame, joint);
             assert!(turned <= allowed, "frame {frame} joint {joint}: {turned} against {allowed}");
@@ -828,4 +833,20 @@ fn a_long_stance_out_of_reach_follows_the_body_without_twisting_the_knee() {
     let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
     assert_eq!(result.motion.num_frames(), 2 * motion.num_frames());
     assert_turns_within_the_evening_margin(&motion, &result.motion);
+}
+
+/// formats/A_test.bvh's first 10 s (40 fps) at 4.5x, content (a 10 s idle filling 45 s): its
+/// last second loops seven times, and where each loop's pinned foot moves between the copied
+/// stretches, a knee that stands nearly straight in the clip bent 0.3 rad about another axis
+/// and back, turning 4.97 times its largest turn in the input (`mosum eval`). The pop guard
+/// now fades pins whose turn stays above 3 times (`GUARD_TURN_MARGIN`, 6 before): 2.32.
+#[test]
+fn a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops() {
+    let test = "a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops";
+    let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
+    let frames = (10.0 * load(&path).fps()).round() as usize;
+    let motion = sub_clip(&path, 0..frames);
+    let result = content_at(&motion, 4.5);
+    assert_eq!(result.motion.num_frames(), (4.5 * frames as f64).round() as usize);
+    assert_turns_within(&motion, &result.motion, 3.0);
 }
