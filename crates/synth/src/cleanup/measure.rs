@@ -207,8 +207,9 @@ pub const EVEN_TURN_MARGIN: f64 = 1.5;
 /// The same for the pop guard, which trades foot sliding for it (`guard`): only a snap or a flip
 /// (cmu_12_01_walk at 2x had turned a thigh by 1.85 rad, 28 times its largest). 6 until session
 /// 22, when at 3 the quality bench's 152 results (whole clips and short pieces, 0.5x and 2x)
-/// measured the same, and so did 24 content fits of eight clips at 0.33x, 3x and 4.5x and 108
-/// of the short pieces at 3x and 4.5x, but for the first 10 s of formats/A_test at 4.5x (an
+/// measured the same, and so did 24 content fits of eight clips at 0.33x, 3x and 4.5x and the
+/// 54 of the short pieces at 3x and 4.5x (but one sliding 0.40 instead of 0.38 times the
+/// source's: A_test 11-22 s at 4.5x), but for the first 10 s of formats/A_test at 4.5x (an
 /// idle whose last second loops seven times, a nearly straight knee bent and unbent at each
 /// loop): fastest turn 4.97 -> 2.32 times its source's, foot sliding 0.57 -> 0.59. In session
 /// 21, before long stances followed their feet (`CleanupConfig::long_stance_secs`), 3 had let
