@@ -7,8 +7,9 @@
 //! the pipeline measures the finished result's mean joint speed (after the clean-up, at the
 //! input's frame rate and, above 40 fps, at 30 fps too) and, when it is off by more than
 //! [`TOLERANCE`], makes and finishes the alternatives and keeps the candidate nearest the
-//! source's speed whose largest step is no larger and whose root stays in the source's range
-//! (not in GenMM). A summary tries alpha 1, the other initialization, 1 s chunks and a
+//! source's speed whose largest step is no larger, whose root stays in the source's range,
+//! whose feet slide no more and whose joints turn no faster than the bounds below allow (not in
+//! GenMM). A summary tries alpha 1, the other initialization, 1 s chunks and a
 //! speed-balanced plan without synthesis (polished in feature space, and rendered in pose
 //! space); an expansion only the chunks, the plan, the loop chain (the clip with one long
 //! loop, chosen for speed) and the phrase repeats (every 1-3 s phrase of the clip replayed in
@@ -31,7 +32,9 @@ use mosum_features::{BodyFrame, ContactConfig, Contacts, FootJoints};
 use mosum_motion::Motion;
 use mosum_motion::resample::resample_to_frame_time;
 
-use crate::cleanup::measure::{foot_sliding, largest_jump, mean_joint_speed};
+use crate::cleanup::measure::{
+    foot_sliding, largest_jump, largest_turns, mean_joint_speed, turn_floor,
+};
 use crate::cleanup::{CleanupReport, JointPositions, SourceStats};
 use crate::pipeline::{MAX_NATIVE_FPS, SYNTHESIS_FPS};
 
@@ -57,6 +60,16 @@ const SLIDING_LIMIT: f64 = 1.1;
 /// of the source's speed against 0.60 polished, steps 1.0004x the source's largest (its
 /// capture glitch of 0.60 body heights in one frame).
 const JUMP_SLACK: f64 = 1e-3;
+
+/// Fastest joint turn (over the source's, [`Candidate::turn_ratio`]) that an alternative may
+/// reach when the first candidate's is smaller: the pop guard's margin
+/// ([`crate::cleanup::measure::GUARD_TURN_MARGIN`]). A turn is no step of a joint's point, so
+/// a hand twisted round about its own bone passes the jump check. *Measured here*: seconds 4-9
+/// of cmu_05_20_daz at 3x by the patch method kept a speed-balanced plan rendered in pose space
+/// (0.98 of the source's speed, against 0.87 first) whose cut joined two poses of a hand
+/// twisted 2.7 rad apart, crossfaded within one frame at the synthesis rate: the hand turned
+/// 4.8 times its largest turn in the source.
+const TURN_LIMIT: f64 = 3.0;
 
 /// Root drift (over the source's) that an alternative may reach when the first candidate's is
 /// smaller; above it, an alternative may drift [`DRIFT_SLACK`] times further than the first. *Measured here*: a plan of the middle of cmu_05_20_daz (4-9 s, a dancer who walks
@@ -91,6 +104,10 @@ pub struct Candidate {
     /// Its foot sliding over the source's, as `mosum eval` measures it (at the synthesis rate,
     /// contacts detected on each motion), when both have contacts.
     pub sliding_ratio: Option<f64>,
+    /// Its fastest joint turn over the source's (at the input's rate): the largest, over the
+    /// joints below the root, of a joint's largest change of local rotation in one frame over
+    /// its source's (at least [`crate::cleanup::measure::turn_floor`]).
+    pub turn_ratio: f64,
 }
 
 impl Candidate {
@@ -189,6 +206,8 @@ pub(crate) struct SpeedMeter<'a> {
     jump: f64,
     /// The source's foot sliding as [`sliding_of`] measures it.
     sliding: Option<f64>,
+    /// Per joint, the source's largest turn in one frame, at least the turn floor (radians).
+    turns: Vec<f64>,
 }
 
 /// `motion` resampled to the synthesis rate when it is above [`MAX_NATIVE_FPS`] (as `mosum
@@ -247,7 +266,9 @@ impl<'a> SpeedMeter<'a> {
             (resampled_speed.filter(|s| *s > 0.0), sliding.filter(|s| *s > 0.0));
         let frame_time = source.frame_time_secs();
         let jump = stats.largest_jump;
-        Some(SpeedMeter { body, feet, frame_time, speed, resampled_speed, jump, sliding })
+        let floor = turn_floor(frame_time);
+        let turns = stats.largest_turns.iter().map(|t| t.max(floor)).collect();
+        Some(SpeedMeter { body, feet, frame_time, speed, resampled_speed, jump, sliding, turns })
     }
 
     /// `motion`'s (at the source's frame rate) speeds and largest step over the source's,
@@ -263,6 +284,10 @@ impl<'a> SpeedMeter<'a> {
         let (resampled_speed, sliding) = compared(motion, &positions, self.body, self.feet);
         let resampled = self.resampled_speed.map(|source| resampled_speed.unwrap_or(0.0) / source);
         let jump = largest_jump(&positions, self.body);
+        let turns = largest_turns(motion);
+        let turn_ratio = (1..turns.len().min(self.turns.len()))
+            .map(|joint| turns[joint] / self.turns[joint])
+            .fold(0.0, f64::max);
         Candidate {
             name: name.to_string(),
             speed_ratio: speed / self.speed,
@@ -270,6 +295,7 @@ impl<'a> SpeedMeter<'a> {
             jump_ratio: if self.jump > 0.0 { jump / self.jump } else { 1.0 },
             drift_ratio: cleanup.root_drift_after,
             sliding_ratio: self.sliding.and_then(|source| Some(sliding? / source)),
+            turn_ratio,
         }
     }
 }
@@ -284,16 +310,19 @@ pub(crate) fn within(first: &Candidate, tolerance: f64) -> bool {
 /// The index of the candidate to keep: the one of least speed error (the larger
 /// `|ln(speed ratio)|` of the two rates) among those whose largest step is no larger than the
 /// first's (or the source's, if larger; within [`JUMP_SLACK`]), whose root drifts no further
-/// than the first's (or [`DRIFT_LIMIT`], if further) and whose feet slide no more than the
-/// first's (or [`SLIDING_LIMIT`]), when it gains at least [`MIN_GAIN`] over the first; else 0.
+/// than the first's (or [`DRIFT_LIMIT`], if further), whose feet slide no more than the
+/// first's (or [`SLIDING_LIMIT`]) and whose joints turn no faster than the first's (or
+/// [`TURN_LIMIT`]), when it gains at least [`MIN_GAIN`] over the first; else 0.
 pub(crate) fn choose(candidates: &[Candidate]) -> usize {
     let Some(first) = candidates.first() else { return 0 };
     let jump_limit = first.jump_ratio.max(1.0) + JUMP_SLACK;
     let drift_limit = (first.drift_ratio.unwrap_or(0.0) * DRIFT_SLACK).max(DRIFT_LIMIT);
     let sliding_limit = first.sliding_ratio.unwrap_or(0.0).max(SLIDING_LIMIT);
+    let turn_limit = first.turn_ratio.max(TURN_LIMIT);
     let steady = |c: &Candidate| {
         c.drift_ratio.is_none_or(|d| d <= drift_limit)
             && c.sliding_ratio.is_none_or(|s| s <= sliding_limit)
+            && c.turn_ratio <= turn_limit
     };
     let best = (1..candidates.len())
         .filter(|&i| candidates[i].jump_ratio <= jump_limit && steady(&candidates[i]))
@@ -316,6 +345,7 @@ mod tests {
             jump_ratio,
             drift_ratio: None,
             sliding_ratio: None,
+            turn_ratio: 1.0,
         }
     }
 
@@ -364,6 +394,19 @@ mod tests {
         // Up to the first's own sliding.
         assert_eq!(choose(&[sliding(0.6, 2.0), sliding(0.95, 1.9)]), 1);
         assert_eq!(choose(&[sliding(0.6, 2.0), sliding(0.95, 2.1)]), 0);
+    }
+
+    #[test]
+    fn an_alternative_that_snaps_a_joint_round_is_not_taken() {
+        let turning =
+            |speed: f64, turn: f64| Candidate { turn_ratio: turn, ..candidate(speed, 0.9) };
+        // The nearest the source's speed twists a hand round in a frame: the next one.
+        let candidates = [turning(0.87, 1.5), turning(0.98, 4.8), turning(0.94, 1.3)];
+        assert_eq!(choose(&candidates), 2);
+        // Up to the limit, or to the first's own fastest turn, is allowed.
+        assert_eq!(choose(&[turning(0.87, 1.5), turning(0.98, TURN_LIMIT)]), 1);
+        assert_eq!(choose(&[turning(0.87, 5.0), turning(0.98, 4.9)]), 1);
+        assert_eq!(choose(&[turning(0.87, 5.0), turning(0.98, 5.1)]), 0);
     }
 
     #[test]

@@ -786,8 +786,8 @@ fn assert_turns_within_the_evening_margin(motion: &Motion, result: &Motion) {
 /// [`assert_turns_within_the_evening_margin`] with `margin` times the largest turn instead.
 fn assert_turns_within(motion: &Motion, result: &Motion, margin: f64) {
     use mosum_synth::cleanup::measure::{largest_turns, turn};
-    let (working, _) = mosum_synth::reference::without_reference_pose(motion).expect("a T-pose");
-    let largest = largest_turns(&working);
+    let working = mosum_synth::reference::without_reference_pose(motion);
+    let largest = largest_turns(working.as_ref().map_or(motion, |(working, _)| working));
     let floor = motion.frame_time_secs();
     for (joint, &largest) in largest.iter().enumerate().skip(1) {
         let allowed = (margin * largest).max(floor) * (1.0 + 1e-6);
@@ -848,5 +848,27 @@ fn a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops() {
     let motion = sub_clip(&path, 0..frames);
     let result = content_at(&motion, 4.5);
     assert_eq!(result.motion.num_frames(), (4.5 * frames as f64).round() as usize);
+    assert_turns_within(&motion, &result.motion, 3.0);
+}
+
+/// Seconds 4-9 of dance/cmu_05_20_daz (120 fps) at 3x, patch method: the speed check had kept a
+/// speed-balanced plan rendered in pose space (0.98 of the source's speed, 0.87 first) whose
+/// cut joined two poses of a hand twisted 2.7 rad apart, crossfaded within one frame at the
+/// synthesis rate: the hand turned 4.8 times its largest turn in the source in one frame (a
+/// twist moves no joint's point, so the jump check passed it). The check now passes over
+/// candidates whose joints turn faster than 3 times the source's (and the first's).
+#[test]
+fn the_speed_check_passes_over_a_candidate_that_twists_a_hand_round() {
+    let test = "the_speed_check_passes_over_a_candidate_that_twists_a_hand_round";
+    let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_05_20_daz.bvh") else { return };
+    let fps = load(&path).fps();
+    let motion = sub_clip(&path, (4.0 * fps).round() as usize..(9.0 * fps).round() as usize);
+    let config = RetimeConfig::new(TargetLength::Scale(3.0), Method::Patch(Default::default()));
+    let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
+    let check = result.speed_check.as_ref().expect("the check ran");
+    let chosen = &check.candidates[check.chosen];
+    assert!(chosen.turn_ratio <= 3.0, "{chosen:?}");
+    assert!(check.candidates.iter().any(|c| c.turn_ratio > 4.0), "{check:?}");
+    assert!((chosen.speed_ratio - 1.0).abs() < 0.1, "{chosen:?}");
     assert_turns_within(&motion, &result.motion, 3.0);
 }
