@@ -61,6 +61,24 @@ const SLIDING_LIMIT: f64 = 1.1;
 /// capture glitch of 0.60 body heights in one frame).
 const JUMP_SLACK: f64 = 1e-3;
 
+/// Least gain (in `|ln(speed ratio)|`) for which a content plan looping into the edges of the
+/// distinctive windows ([`CONTENT_OVERLAP_NAME`]) replaces the first candidate, and only when
+/// the first plays further than [`OVERLAP_BAND`] from the source's speed: such a loop replays
+/// the edges of windows, and where a clip is nearly still those replay as near-copies of the
+/// windows themselves. *Measured here* (`mosum eval`, content): the first 10 s of formats/A_test
+/// at 4.5x (an idle) had kept one for a gain of 0.026 (joint speed 0.49 -> 0.50 by the
+/// check's measure), and its distinctive windows appeared 1.73 times each on average, one of
+/// them 7 times (now once each, at 0.44 of the source's speed by `mosum eval`). Seconds 7-15
+/// of cmu/002_05 at 4.5x still keep one (1.10 -> 1.05 at 30 fps, a gain of 0.051; windows 1.12
+/// times on average, one 3 times). The plans that loop into the edges for a large gain keep
+/// each window once (pirouette at 2x: 0.58 -> 0.96; cmu_05_20_daz at 2x 0.63 -> 1.08); no
+/// result of the quality bench changed.
+const OVERLAP_MIN_GAIN: f64 = 0.05;
+
+/// Share off the source's speed within which the first candidate is kept rather than a plan
+/// looping into the windows' edges (issue 3's speed bound; see [`OVERLAP_MIN_GAIN`]).
+const OVERLAP_BAND: f64 = 0.1;
+
 /// Fastest joint turn (over the source's, [`Candidate::turn_ratio`]) that an alternative may
 /// reach when the first candidate's is smaller: the pop guard's margin
 /// ([`crate::cleanup::measure::GUARD_TURN_MARGIN`]). A turn is no step of a joint's point, so
@@ -312,7 +330,8 @@ pub(crate) fn within(first: &Candidate, tolerance: f64) -> bool {
 /// first's (or the source's, if larger; within [`JUMP_SLACK`]), whose root drifts no further
 /// than the first's (or [`DRIFT_LIMIT`], if further), whose feet slide no more than the
 /// first's (or [`SLIDING_LIMIT`]) and whose joints turn no faster than the first's (or
-/// [`TURN_LIMIT`]), when it gains at least [`MIN_GAIN`] over the first; else 0.
+/// [`TURN_LIMIT`]), when it gains at least [`MIN_GAIN`] over the first (a content plan looping
+/// into the windows' edges: [`OVERLAP_MIN_GAIN`], and only past [`OVERLAP_BAND`]); else 0.
 pub(crate) fn choose(candidates: &[Candidate]) -> usize {
     let Some(first) = candidates.first() else { return 0 };
     let jump_limit = first.jump_ratio.max(1.0) + JUMP_SLACK;
@@ -324,13 +343,20 @@ pub(crate) fn choose(candidates: &[Candidate]) -> usize {
             && c.sliding_ratio.is_none_or(|s| s <= sliding_limit)
             && c.turn_ratio <= turn_limit
     };
-    let best = (1..candidates.len())
-        .filter(|&i| candidates[i].jump_ratio <= jump_limit && steady(&candidates[i]))
-        .min_by(|&a, &b| candidates[a].error().total_cmp(&candidates[b].error()));
-    match best {
-        Some(i) if candidates[i].error() + MIN_GAIN < first.error() => i,
-        _ => 0,
-    }
+    let off = !within(first, OVERLAP_BAND);
+    let least_gain = |c: &Candidate| match c.name.starts_with(CONTENT_OVERLAP_NAME) {
+        false => MIN_GAIN,
+        true if off => OVERLAP_MIN_GAIN,
+        true => f64::INFINITY,
+    };
+    let gains = |c: &Candidate| c.error() + least_gain(c) < first.error();
+    (1..candidates.len())
+        .filter(|&i| {
+            let c = &candidates[i];
+            c.jump_ratio <= jump_limit && steady(c) && gains(c)
+        })
+        .min_by(|&a, &b| candidates[a].error().total_cmp(&candidates[b].error()))
+        .unwrap_or(0)
 }
 
 #[cfg(test)]
@@ -407,6 +433,22 @@ mod tests {
         assert_eq!(choose(&[turning(0.87, 1.5), turning(0.98, TURN_LIMIT)]), 1);
         assert_eq!(choose(&[turning(0.87, 5.0), turning(0.98, 4.9)]), 1);
         assert_eq!(choose(&[turning(0.87, 5.0), turning(0.98, 5.1)]), 0);
+    }
+
+    #[test]
+    fn a_plan_looping_into_the_windows_edges_must_gain_more() {
+        let overlapping = |speed: f64| Candidate {
+            name: format!("{CONTENT_OVERLAP_NAME} (up to 0.60 s)"),
+            ..candidate(speed, 0.9)
+        };
+        // A gain of 0.026 (0.49 -> 0.50, an idle at 4.5x) keeps the first; 0.5 does not.
+        assert_eq!(choose(&[candidate(0.488, 0.9), overlapping(0.501)]), 0);
+        assert_eq!(choose(&[candidate(0.58, 0.9), overlapping(0.96)]), 1);
+        // Within the band the first stays, however near the overlapping plan plays.
+        assert_eq!(choose(&[candidate(1.09, 0.9), overlapping(1.0)]), 0);
+        // Another candidate of a smaller gain may still be taken instead.
+        let candidates = [candidate(0.488, 0.9), overlapping(0.501), candidate(0.499, 0.9)];
+        assert_eq!(choose(&candidates), 2);
     }
 
     #[test]
