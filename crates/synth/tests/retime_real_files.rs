@@ -839,7 +839,8 @@ fn a_long_stance_out_of_reach_follows_the_body_without_twisting_the_knee() {
 /// last second loops seven times, and where each loop's pinned foot moves between the copied
 /// stretches, a knee that stands nearly straight in the clip bent 0.3 rad about another axis
 /// and back, turning 4.97 times its largest turn in the input (`mosum eval`). The pop guard
-/// now fades pins whose turn stays above 3 times (`GUARD_TURN_MARGIN`, 6 before): 2.32.
+/// now fades pins whose turn stays above 3 times (`GUARD_TURN_MARGIN`, 6 before): 2.32 (2.03
+/// with the first plan, which the speed check now keeps).
 #[test]
 fn a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops() {
     let test = "a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops";
@@ -849,6 +850,12 @@ fn a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops() {
     let result = content_at(&motion, 4.5);
     assert_eq!(result.motion.num_frames(), (4.5 * frames as f64).round() as usize);
     assert_turns_within(&motion, &result.motion, 3.0);
+    // Nor does it keep a plan looping into its windows' edges for a hair of speed: where a clip
+    // is nearly still, a replayed edge is a near-copy of its window (`mosum eval`: one
+    // distinctive window 7 times, for 0.49 -> 0.50 of the source's speed).
+    let check = result.speed_check.as_ref().expect("the check ran");
+    let chosen = &check.candidates[check.chosen].name;
+    assert!(!chosen.starts_with("a plan looping into"), "{check:?}");
 }
 
 /// Seconds 4-9 of dance/cmu_05_20_daz (120 fps) at 3x, patch method: the speed check had kept a
