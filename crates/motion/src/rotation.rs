@@ -147,6 +147,52 @@ pub fn continuous(previous: DQuat, q: DQuat) -> DQuat {
     if previous.dot(q) < 0.0 { -q } else { q }
 }
 
+/// Spherical interpolation from `a` (`t` = 0) to `b` (`t` = 1) along the arc the two
+/// quaternions span as given, without the flip of `b` to `-b` that takes the short way: with
+/// `a.dot(b) < 0` this turns the long way round. Nearly equal or opposite quaternions are
+/// interpolated linearly and normalized.
+pub fn slerp_as_given(a: DQuat, b: DQuat, t: f64) -> DQuat {
+    let dot = a.dot(b).clamp(-1.0, 1.0);
+    if dot.abs() > 0.9995 {
+        // Too close to one arc (or to the opposite quaternion, a whole turn) to divide by its
+        // sine: the chord, which for the opposite lies on no rotation, keeps the short way.
+        let b = if dot < 0.0 { -b } else { b };
+        return (a * (1.0 - t) + b * t).normalize();
+    }
+    let theta = dot.acos();
+    let sin = theta.sin();
+    (a * (((1.0 - t) * theta).sin() / sin) + b * ((t * theta).sin() / sin)).normalize()
+}
+
+/// A crossfade of one joint between two rotation sequences, frame by frame, that stays
+/// continuous in time. Each frame's pair is blended by [`slerp_as_given`] after both are put on
+/// the hemisphere of the frame before ([`continuous`]); the first frame takes the short way.
+/// A plain slerp per frame takes the short way on every frame, and where the two rotations lie
+/// about half a turn apart the short way changes side from one frame to the next, and the
+/// blend jumps to the other side (*measured here*: a hand twisted 2.7 rad apart across a seam
+/// of a plan of cmu_05_20_daz turned 2.7 rad in one frame).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Crossfade {
+    previous: Option<(DQuat, DQuat)>,
+}
+
+impl Crossfade {
+    /// A crossfade before its first frame.
+    pub fn new() -> Crossfade {
+        Crossfade::default()
+    }
+
+    /// This frame's blend from `from` (`weight` 0) to `to` (`weight` 1).
+    pub fn blend(&mut self, from: DQuat, to: DQuat, weight: f64) -> DQuat {
+        let (from, to) = match self.previous {
+            None => (from, continuous(from, to)),
+            Some((a, b)) => (continuous(a, from), continuous(b, to)),
+        };
+        self.previous = Some((from, to));
+        slerp_as_given(from, to, weight)
+    }
+}
+
 /// Rotation angle (radians, in [0, pi]) between two rotations.
 pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
     let d = a.dot(b).abs().min(1.0);
@@ -156,6 +202,48 @@ pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_crossfade_across_half_a_turn_stays_continuous() {
+        // From a hand twisted 2.6 rad to one twisted 2.6 -> 3.7 rad about the same axis while
+        // the blend runs: the two pass half a turn apart midway.
+        let axis = DVec3::X;
+        let frames = 20;
+        let twist = |frame: usize| 2.6 + 1.1 * frame as f64 / (frames - 1) as f64;
+        let mut fade = Crossfade::new();
+        let mut plain = Vec::new();
+        let mut tracked = Vec::new();
+        for frame in 0..frames {
+            let from = DQuat::IDENTITY;
+            let to = DQuat::from_axis_angle(axis, twist(frame));
+            let w = (frame + 1) as f64 / (frames + 1) as f64;
+            plain.push(from.slerp(to, w));
+            tracked.push(fade.blend(from, to, w));
+        }
+        let largest =
+            |q: &[DQuat]| q.windows(2).map(|p| angle_between(p[0], p[1])).fold(0.0, f64::max);
+        assert!(largest(&plain) > 1.0, "the plain slerp jumps: {}", largest(&plain));
+        assert!(largest(&tracked) < 0.35, "{}", largest(&tracked));
+        // The ends are the two sequences' ends.
+        let end = DQuat::from_axis_angle(axis, twist(frames - 1));
+        let mut fade = Crossfade::new();
+        assert!(angle_between(fade.blend(DQuat::IDENTITY, end, 0.0), DQuat::IDENTITY) < 1e-9);
+        assert!(angle_between(fade.blend(DQuat::IDENTITY, end, 1.0), end) < 1e-9);
+    }
+
+    #[test]
+    fn slerp_as_given_matches_slerp_on_the_short_way() {
+        let a = DQuat::from_axis_angle(DVec3::Y, 0.3);
+        let b = DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 0.5).normalize(), 1.9);
+        for t in [0.0, 0.25, 0.5, 0.9, 1.0] {
+            assert!(angle_between(slerp_as_given(a, b, t), a.slerp(b, t)) < 1e-9, "{t}");
+        }
+        // The long way round: halfway between a and -b's rotation on the other side.
+        let long = slerp_as_given(a, -b, 0.5);
+        let short = a.slerp(b, 0.5);
+        assert!(angle_between(long, short) > 1.0);
+        assert!(angle_between(slerp_as_given(a, a, 0.5), a) < 1e-12);
+    }
 
     /// Elementary rotation matrices written out by hand (column vectors, right-handed).
     fn rx(t: f64) -> DMat3 {

@@ -85,8 +85,9 @@ const OVERLAP_BAND: f64 = 0.1;
 /// a hand twisted round about its own bone passes the jump check. *Measured here*: seconds 4-9
 /// of cmu_05_20_daz at 3x by the patch method kept a speed-balanced plan rendered in pose space
 /// (0.98 of the source's speed, against 0.87 first) whose cut joined two poses of a hand
-/// twisted 2.7 rad apart, crossfaded within one frame at the synthesis rate: the hand turned
-/// 4.8 times its largest turn in the source.
+/// twisted about half a turn apart, where the crossfade's per-frame slerp changed side: the
+/// hand turned 4.8 times its largest turn in the source in one frame (the crossfade is
+/// continuous now, `mosum_motion::rotation::Crossfade`, 1.34x).
 const TURN_LIMIT: f64 = 3.0;
 
 /// Root drift (over the source's) that an alternative may reach when the first candidate's is

@@ -860,13 +860,14 @@ fn a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops() {
 
 /// Seconds 4-9 of dance/cmu_05_20_daz (120 fps) at 3x, patch method: the speed check had kept a
 /// speed-balanced plan rendered in pose space (0.98 of the source's speed, 0.87 first) whose
-/// cut joined two poses of a hand twisted 2.7 rad apart, crossfaded within one frame at the
-/// synthesis rate: the hand turned 4.8 times its largest turn in the source in one frame (a
-/// twist moves no joint's point, so the jump check passed it). The check now passes over
-/// candidates whose joints turn faster than 3 times the source's (and the first's).
+/// cut joined two poses of a hand twisted about half a turn apart; the crossfade's slerp took
+/// the short way on each frame, which changed side midway, and the hand turned 4.8 times its
+/// largest turn in the source in one frame (a twist moves no joint's point, so the jump check
+/// passed it). The crossfade now stays continuous (`mosum_motion::rotation::Crossfade`): no
+/// candidate turns a joint above 3 times, and the check would pass over one that did.
 #[test]
-fn the_speed_check_passes_over_a_candidate_that_twists_a_hand_round() {
-    let test = "the_speed_check_passes_over_a_candidate_that_twists_a_hand_round";
+fn a_crossfade_across_a_hand_twisted_half_a_turn_does_not_snap_it() {
+    let test = "a_crossfade_across_a_hand_twisted_half_a_turn_does_not_snap_it";
     let Some(path) = mosum_testdata::bvh_file(test, "dance/cmu_05_20_daz.bvh") else { return };
     let fps = load(&path).fps();
     let motion = sub_clip(&path, (4.0 * fps).round() as usize..(9.0 * fps).round() as usize);
@@ -874,8 +875,7 @@ fn the_speed_check_passes_over_a_candidate_that_twists_a_hand_round() {
     let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
     let check = result.speed_check.as_ref().expect("the check ran");
     let chosen = &check.candidates[check.chosen];
-    assert!(chosen.turn_ratio <= 3.0, "{chosen:?}");
-    assert!(check.candidates.iter().any(|c| c.turn_ratio > 4.0), "{check:?}");
+    assert!(check.candidates.iter().all(|c| c.turn_ratio <= 3.0), "{check:?}");
     assert!((chosen.speed_ratio - 1.0).abs() < 0.1, "{chosen:?}");
     assert_turns_within(&motion, &result.motion, 3.0);
 }

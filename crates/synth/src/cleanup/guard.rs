@@ -12,6 +12,7 @@
 
 use mosum_features::BodyFrame;
 use mosum_motion::Motion;
+use mosum_motion::rotation::Crossfade;
 
 use crate::cleanup::even::MAX_RADIUS_SECS;
 use crate::cleanup::measure::{self, JointPositions};
@@ -109,14 +110,17 @@ pub(crate) fn guard_pops(
         if !any {
             break;
         }
+        // One crossfade per joint and run of faded frames, continuous over the run.
+        let mut fades = vec![Crossfade::new(); result.num_joints()];
         for (frame, &w) in weights.iter().enumerate() {
             if w <= 0.0 {
+                fades.fill(Crossfade::new());
                 continue;
             }
             changed[frame] = true;
-            for joint in 0..result.num_joints() {
+            for (joint, fade) in fades.iter_mut().enumerate() {
                 let blended =
-                    result.rotation(frame, joint).slerp(original.rotation(frame, joint), w);
+                    fade.blend(result.rotation(frame, joint), original.rotation(frame, joint), w);
                 result.set_rotation(frame, joint, blended);
             }
             for &joint in original.translated_joints() {

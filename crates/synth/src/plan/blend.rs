@@ -2,7 +2,8 @@
 //! aligned to the previous one at a cut (rotation about up and floor translation, anchored on
 //! the planted foot, as in Kovar, Gleicher, Pighin, Motion Graphs, SIGGRAPH 2002) and blended
 //! from the previous piece's continuation with weight `2t^3 - 3t^2 + 1` (slerp of rotations,
-//! lerp of the aligned root); a cut into a protected piece, or into a loop's last pass, blends
+//! kept continuous over the blend's frames by `mosum_motion::rotation::Crossfade`, lerp of the
+//! aligned root); a cut into a protected piece, or into a loop's last pass, blends
 //! before the cut instead, into the lead-in of that piece, so that its frames play as in the
 //! source. For in-place clips the root path is then pulled back towards the source's: the
 //! low-pass (Gaussian) part of the offset between the rendered and the source path is removed,
@@ -11,6 +12,7 @@
 use mosum_features::body::{rotate_plane, wrap_angle};
 use mosum_features::{BodyFrame, FootJoints, FootSelection};
 use mosum_motion::resample::sample;
+use mosum_motion::rotation::Crossfade;
 use mosum_motion::{DQuat, DVec3, Motion, world_positions};
 
 use super::{Plan, PlanError};
@@ -97,6 +99,7 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
             align = align_at_cut(motion, body, &feet, previous, cut.from, cut.to);
         }
         aligns.push((piece.output_start, align));
+        let mut fades = vec![Crossfade::new(); joints];
         for j in 0..piece.frames {
             let out = piece.output_start + j;
             let time = times.times()[out];
@@ -110,8 +113,8 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
             sample(motion, continuation, &mut other_rotations, &mut other_translations);
             previous.pose(body, &mut other_rotations, &mut other_translations);
             let w = outgoing_weight((j + 1) as f64 / (piece.blend_in_frames + 1) as f64);
-            for (q, o) in rot.iter_mut().zip(&other_rotations) {
-                *q = q.slerp(*o, w);
+            for ((q, o), fade) in rot.iter_mut().zip(&other_rotations).zip(&mut fades) {
+                *q = fade.blend(*q, *o, w);
             }
             for (t, o) in trans.iter_mut().zip(&other_translations) {
                 *t = t.lerp(*o, w);
@@ -125,6 +128,7 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
             continue;
         };
         let before = cut.blend_before_frames;
+        let mut fades = vec![Crossfade::new(); joints];
         for k in 0..before {
             let out = cut.output_frame - before + k;
             let lead_in = (cut.to + k) as f64 - before as f64;
@@ -133,8 +137,8 @@ pub fn render(plan: &Plan, motion: &Motion, body: &BodyFrame) -> Result<Motion, 
             let x = (k + 1) as f64 / (before + 1) as f64;
             let w = x * x * (3.0 - 2.0 * x);
             let rot = &mut rotations[out * joints..(out + 1) * joints];
-            for (q, o) in rot.iter_mut().zip(&other_rotations) {
-                *q = q.slerp(*o, w);
+            for ((q, o), fade) in rot.iter_mut().zip(&other_rotations).zip(&mut fades) {
+                *q = fade.blend(*q, *o, w);
             }
             let trans = &mut translations[out * slots..(out + 1) * slots];
             for (t, o) in trans.iter_mut().zip(&other_translations) {
