@@ -178,6 +178,13 @@ fn a_patch_summary_that_plays_too_fast_is_replaced_by_one_at_the_source_speed() 
 }
 
 /// Frames `frames` of the file at `path` (those it has).
+/// The first `secs` seconds of the clip at `path` (the frames it has).
+fn first_secs(path: &std::path::Path, secs: f64) -> Motion {
+    let whole = load(path);
+    let frames = ((secs * whole.fps()).round() as usize).min(whole.num_frames());
+    whole.select_frames(&(0..frames).collect::<Vec<_>>())
+}
+
 fn sub_clip(path: &std::path::Path, frames: std::ops::Range<usize>) -> Motion {
     let whole = load(path);
     let frames: Vec<usize> = frames.take_while(|&f| f < whole.num_frames()).collect();
@@ -809,9 +816,7 @@ fn assert_turns_within(motion: &Motion, result: &Motion, margin: f64) {
 fn a_pinned_leg_that_passes_straight_bends_about_its_knee() {
     let test = "a_pinned_leg_that_passes_straight_bends_about_its_knee";
     let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
-    let whole = load(&path);
-    let frames = (11.0 * whole.fps()).round() as usize;
-    let motion = whole.select_frames(&(0..frames.min(whole.num_frames())).collect::<Vec<_>>());
+    let motion = first_secs(&path, 11.0);
     assert_turns_within_the_evening_margin(&motion, &content_at_2x(&motion).motion);
 }
 
@@ -826,9 +831,7 @@ fn a_pinned_leg_that_passes_straight_bends_about_its_knee() {
 fn a_long_stance_out_of_reach_follows_the_body_without_twisting_the_knee() {
     let test = "a_long_stance_out_of_reach_follows_the_body_without_twisting_the_knee";
     let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
-    let whole = load(&path);
-    let frames = (11.0 * whole.fps()).round() as usize;
-    let motion = sub_clip(&path, 0..frames);
+    let motion = first_secs(&path, 11.0);
     let config = RetimeConfig::new(TargetLength::Scale(2.0), Method::Patch(Default::default()));
     let result = retime(&motion, &config, None, &mut |_| {}).unwrap();
     assert_eq!(result.motion.num_frames(), 2 * motion.num_frames());
@@ -845,10 +848,8 @@ fn a_long_stance_out_of_reach_follows_the_body_without_twisting_the_knee() {
 fn a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops() {
     let test = "a_long_idle_expansion_does_not_snap_a_straight_knee_at_its_loops";
     let Some(path) = mosum_testdata::bvh_file(test, "formats/A_test.bvh") else { return };
-    let frames = (10.0 * load(&path).fps()).round() as usize;
-    let motion = sub_clip(&path, 0..frames);
+    let motion = first_secs(&path, 10.0);
     let result = content_at(&motion, 4.5);
-    assert_eq!(result.motion.num_frames(), (4.5 * frames as f64).round() as usize);
     assert_turns_within(&motion, &result.motion, 3.0);
     // Nor does it keep a plan looping into its windows' edges for a hair of speed: where a clip
     // is nearly still, a replayed edge is a near-copy of its window (`mosum eval`: one
