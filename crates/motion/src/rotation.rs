@@ -238,7 +238,8 @@ mod tests {
         for t in [0.0, 0.25, 0.5, 0.9, 1.0] {
             assert!(angle_between(slerp_as_given(a, b, t), a.slerp(b, t)) < 1e-9, "{t}");
         }
-        // The long way round: halfway between a and -b's rotation on the other side.
+        // Given -b (the same rotation as b), it turns the long way round: halfway lies far
+        // from the short way's halfway.
         let long = slerp_as_given(a, -b, 0.5);
         let short = a.slerp(b, 0.5);
         assert!(angle_between(long, short) > 1.0);

@@ -91,7 +91,8 @@ const OVERLAP_BAND: f64 = 0.1;
 const TURN_LIMIT: f64 = 3.0;
 
 /// Root drift (over the source's) that an alternative may reach when the first candidate's is
-/// smaller; above it, an alternative may drift [`DRIFT_SLACK`] times further than the first. *Measured here*: a plan of the middle of cmu_05_20_daz (4-9 s, a dancer who walks
+/// smaller; above it, an alternative may drift [`DRIFT_SLACK`] times further than the first.
+/// *Measured here*: a plan of the middle of cmu_05_20_daz (4-9 s, a dancer who walks
 /// forward, turns and walks back) cut the turn away and walked on out of the source's range
 /// (1.64) at the source's speed (0.98).
 const DRIFT_LIMIT: f64 = 1.2;

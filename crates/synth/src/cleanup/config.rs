@@ -171,8 +171,8 @@ mod tests {
         let bad = CleanupConfig { ease_secs: f64::NAN, ..CleanupConfig::default() };
         assert!(matches!(bad.validate(), Err(CleanupError::Config { field: "ease_secs", .. })));
         let bad = CleanupConfig { long_stance_secs: -1.0, ..CleanupConfig::default() };
-        let field = "long_stance_secs";
-        assert!(matches!(bad.validate(), Err(CleanupError::Config { field: f, .. }) if f == field));
+        let error = bad.validate();
+        assert!(matches!(error, Err(CleanupError::Config { field: "long_stance_secs", .. })));
         assert_eq!(CleanupConfig::default().long_stance_frames(1.0 / 30.0), 120);
         let off = CleanupConfig { long_stance_secs: 0.0, ..CleanupConfig::default() };
         assert_eq!(off.long_stance_frames(1.0 / 30.0), 0);

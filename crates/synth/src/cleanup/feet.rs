@@ -16,9 +16,10 @@
 //!
 //! # Targets and ease
 //! Per foot joint and contact run, the target is the joint's mean world position over the run
-//! (over a sliding window of 4 s for a run of at least that many synthesized frames, see
-//! [`super::CleanupConfig::long_stance_secs`]), its height raised to the joint's floor; inside the run the joint is put
-//! exactly there (when reachable). In the `E` frames before (after) a run, the correction that the run's first
+//! (over a sliding window of 4 s for a run of at least that many synthesized frames whose one
+//! place lies out of the leg's reach, see [`super::CleanupConfig::long_stance_secs`]), its
+//! height raised to the joint's floor; inside the run the joint is put exactly there (when
+//! reachable). In the `E` frames before (after) a run, the correction that the run's first
 //! (last) frame needed is added with the weight `2x^3 - 3x^2 + 1`, `x = k / (E + 1)` at `k`
 //! frames from the run, so the swing keeps its shape and nothing changes where the correction
 //! is zero; where the eases of two runs overlap, their weighted corrections are averaged when
