@@ -161,15 +161,28 @@ pub(crate) struct StepLimits<'a> {
     /// Per joint, the source's largest change of local rotation in one frame, radians (empty:
     /// no turn is watched).
     pub(crate) turns: &'a [f64],
+    /// For a clip above 40 fps, per joint, the source's largest turn over the frames of one
+    /// frame at 30 fps, and how many frames that is
+    /// ([`super::SourceStats::largest_coarse_turns`]).
+    pub(crate) coarse_turns: Option<(&'a [f64], usize)>,
     /// The least turn per frame a joint is allowed, radians
     /// ([`super::measure::turn_floor`]).
     pub(crate) turn_floor: f64,
 }
 
 impl StepLimits<'_> {
-    /// How far the ankle `joint` may turn in one frame, radians; infinite when not watched.
+    /// How far the ankle `joint` may turn in one frame over several, radians: its source's
+    /// largest one-frame turn, or, above 40 fps, its largest turn over a 30 fps frame shared
+    /// out over that frame's frames where that is less (a capture's jitter inflates the
+    /// one-frame turns, and a foot turned at that pace for several frames swivelled faster than
+    /// the source ever does); infinite when not watched.
     fn turn(&self, joint: usize) -> f64 {
-        self.turns.get(joint).map_or(f64::INFINITY, |&t| t.max(self.turn_floor))
+        let Some(&one) = self.turns.get(joint) else { return f64::INFINITY };
+        let steady = self
+            .coarse_turns
+            .and_then(|(turns, frames)| Some(turns.get(joint)? / frames as f64))
+            .unwrap_or(f64::INFINITY);
+        one.min(steady).max(self.turn_floor)
     }
 }
 
@@ -946,4 +959,24 @@ pub(crate) fn keep_above_floor(
         }
     }
     lifted
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_ankle_turns_at_its_steady_pace_where_jitter_inflates_its_one_frame_turn() {
+        // One-frame turns up to 0.1 rad (jitter), but at most 0.2 rad over four frames.
+        let (turns, coarse) = ([0.0, 0.1], [0.0, 0.2]);
+        let limits =
+            |coarse_turns| StepLimits { step: 1.0, turns: &turns, coarse_turns, turn_floor: 0.01 };
+        assert_eq!(limits(None).turn(1), 0.1);
+        assert_eq!(limits(Some((&coarse[..], 4))).turn(1), 0.05);
+        // A steady pace above the one-frame turn does not raise it; the floor holds.
+        assert_eq!(limits(Some((&[0.0, 0.8][..], 4))).turn(1), 0.1);
+        assert_eq!(limits(Some((&coarse[..], 40))).turn(1), 0.01);
+        // A joint not watched turns freely.
+        assert_eq!(limits(None).turn(5), f64::INFINITY);
+    }
 }

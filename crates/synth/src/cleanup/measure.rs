@@ -171,6 +171,21 @@ pub fn largest_turns(motion: &Motion) -> Vec<f64> {
     largest_turns_from(motion, 0)
 }
 
+/// Per joint, the largest change of its local rotation over `frames` consecutive frame steps
+/// (frame `f - frames` to `f`), radians; shape (num_joints,), 0 where the motion is shorter.
+pub fn largest_turns_over(motion: &Motion, frames: usize) -> Vec<f64> {
+    let frames = frames.max(1);
+    (0..motion.num_joints())
+        .map(|joint| {
+            (frames..motion.num_frames())
+                .map(|f| {
+                    motion.rotation(f - frames, joint).angle_between(motion.rotation(f, joint))
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}
+
 /// [`largest_turns`] over the steps from frame `first` on (0 for a joint without one).
 pub fn largest_turns_from(motion: &Motion, first: usize) -> Vec<f64> {
     let steps = first + 1..motion.num_frames();
@@ -367,6 +382,20 @@ pub(crate) fn travel_of_smooth(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn turns_over_several_frames_are_the_largest_rotation_change_across_them() {
+        let motion = mosum_motion::demo::demo(&Default::default()).motion;
+        assert_eq!(largest_turns_over(&motion, 1), largest_turns(&motion));
+        let over = largest_turns_over(&motion, 4);
+        for (joint, (&one, &four)) in largest_turns(&motion).iter().zip(&over).enumerate() {
+            // Four frames turn at most four one-frame turns, and at least the largest step.
+            assert!(four <= 4.0 * one + 1e-12, "joint {joint}: {four} over 4 vs {one}");
+        }
+        let frame = 200;
+        let manual = motion.rotation(frame - 4, 3).angle_between(motion.rotation(frame, 3));
+        assert!(over[3] >= manual);
+    }
 
     #[test]
     fn moving_average_keeps_lines_and_ends() {

@@ -273,6 +273,8 @@ pub fn clean_up_keeping(
             &feet::StepLimits {
                 step: source.largest_jump * body.body_height,
                 turns: &source.largest_turns,
+                coarse_turns: measure::coarse_frames(result.frame_time_secs())
+                    .map(|frames| (source.largest_coarse_turns.as_slice(), frames)),
                 turn_floor: measure::turn_floor(result.frame_time_secs()),
             },
             config.long_stance_frames(result.frame_time_secs()),

@@ -102,6 +102,11 @@ pub struct SourceStats {
     /// report written before it existed: no turn is watched).
     #[serde(default)]
     pub largest_turns: Vec<f64>,
+    /// For a clip above 40 fps, per joint, the largest change of its local rotation over the
+    /// frames of one frame at [`measure::COARSE_FPS`] ([`measure::coarse_frames`]), radians;
+    /// empty otherwise. A capture's jitter inflates the one-frame turns, not these.
+    #[serde(default)]
+    pub largest_coarse_turns: Vec<f64>,
 }
 
 impl SourceStats {
@@ -152,6 +157,8 @@ impl SourceStats {
                 .map_or(0.0, |frames| measure::largest_jump_over(&positions, body, frames)),
             mean_joint_speed: measure::mean_joint_speed(&positions, body, frame_time_secs),
             largest_turns: measure::largest_turns(source),
+            largest_coarse_turns: measure::coarse_frames(frame_time_secs)
+                .map_or_else(Vec::new, |frames| measure::largest_turns_over(source, frames)),
         }
     }
 }
