@@ -62,10 +62,10 @@ const SLIDING_LIMIT: f64 = 1.1;
 const JUMP_SLACK: f64 = 1e-3;
 
 /// Least gain (in `|ln(speed ratio)|`) for which a content plan looping into the edges of the
-/// distinctive windows ([`CONTENT_OVERLAP_NAME`]) replaces the first candidate, and only when
-/// the first plays further than [`OVERLAP_BAND`] from the source's speed: such a loop replays
-/// the edges of windows, and where a clip is nearly still those replay as near-copies of the
-/// windows themselves. *Measured here* (`mosum eval`, content): the first 10 s of formats/A_test
+/// distinctive windows ([`Candidate::into_window_edges`]) replaces the first candidate, and
+/// only when the first plays further than [`OVERLAP_BAND`] from the source's speed: such a loop
+/// replays the edges of windows, and where a clip is nearly still those replay as near-copies
+/// of the windows themselves. *Measured here* (`mosum eval`, content): the first 10 s of formats/A_test
 /// at 4.5x (an idle) had kept one for a gain of 0.026 (joint speed 0.49 -> 0.50 by the
 /// check's measure), and its distinctive windows appeared 1.73 times each on average, one of
 /// them 7 times (now once each, at 0.44 of the source's speed by `mosum eval`). Seconds 7-15
@@ -128,6 +128,9 @@ pub struct Candidate {
     /// joints below the root, of a joint's largest change of local rotation in one frame over
     /// its source's (at least [`crate::cleanup::measure::turn_floor`]).
     pub turn_ratio: f64,
+    /// A content plan whose loops run into the edges of the distinctive windows (which replays
+    /// parts of them; see [`OVERLAP_MIN_GAIN`]).
+    pub into_window_edges: bool,
 }
 
 impl Candidate {
@@ -316,6 +319,7 @@ impl<'a> SpeedMeter<'a> {
             drift_ratio: cleanup.root_drift_after,
             sliding_ratio: self.sliding.and_then(|source| Some(sliding? / source)),
             turn_ratio,
+            into_window_edges: false,
         }
     }
 }
@@ -346,7 +350,7 @@ pub(crate) fn choose(candidates: &[Candidate]) -> usize {
             && c.turn_ratio <= turn_limit
     };
     let off = !within(first, OVERLAP_BAND);
-    let least_gain = |c: &Candidate| match c.name.starts_with(CONTENT_OVERLAP_NAME) {
+    let least_gain = |c: &Candidate| match c.into_window_edges {
         false => MIN_GAIN,
         true if off => OVERLAP_MIN_GAIN,
         true => f64::INFINITY,
@@ -374,6 +378,7 @@ mod tests {
             drift_ratio: None,
             sliding_ratio: None,
             turn_ratio: 1.0,
+            into_window_edges: false,
         }
     }
 
@@ -441,6 +446,7 @@ mod tests {
     fn a_plan_looping_into_the_windows_edges_must_gain_more() {
         let overlapping = |speed: f64| Candidate {
             name: format!("{CONTENT_OVERLAP_NAME} (up to 0.60 s)"),
+            into_window_edges: true,
             ..candidate(speed, 0.9)
         };
         // A gain of 0.026 (0.49 -> 0.50, an idle at 4.5x) keeps the first; 0.5 does not.

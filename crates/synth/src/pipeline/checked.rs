@@ -94,7 +94,9 @@ pub(super) fn content_checked(
             let polish = polished.patch_stats.clone();
             polished.content = Some(report.for_plan(other.plan.clone(), relaxed, polish));
             let finished = post.finish(&polished, None)?;
-            Ok((meter.measure(&name, &finished.output, &finished.cleanup), polished, finished))
+            let measured = meter.measure(&name, &finished.output, &finished.cleanup);
+            let candidate = speed_check::Candidate { into_window_edges: true, ..measured };
+            Ok((candidate, polished, finished))
         };
         // Another stage only while no candidate plays within the goal.
         let wanted = |(candidates, _, stage): &Taken, job: &Option<&OtherPlan>| {
